@@ -16,7 +16,11 @@ pub fn start() {
 /// Version of the core in this module, e.g. "poise-core 0.1.0 (threads)".
 #[wasm_bindgen]
 pub fn version() -> String {
-    let build = if cfg!(feature = "threads") { "threads" } else { "single" };
+    let build = if cfg!(feature = "threads") {
+        "threads"
+    } else {
+        "single"
+    };
     format!("{} ({build})", poise_core::version())
 }
 

@@ -1,0 +1,33 @@
+import { defineConfig } from '@playwright/test';
+
+// Debian's Chromium (installed by scripts/setup.sh --browser); Playwright never downloads one.
+// WebGL 2 runs headless through ANGLE + SwiftShader. Both servers serve the production build in
+// dist/ (scripts/test.sh builds it first): one cross-origin isolated, one without COOP/COEP.
+const chromiumArgs = [
+  '--no-sandbox', '--disable-background-networking', '--disable-component-update', '--disable-sync',
+  '--disable-quic', '--no-first-run', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+];
+
+export default defineConfig({
+  testDir: 'e2e',
+  outputDir: 'test-results',
+  timeout: 60_000,
+  expect: { timeout: 20_000 },
+  fullyParallel: false,
+  workers: 1,
+  reporter: [['list']],
+  use: {
+    baseURL: 'http://127.0.0.1:4173/',
+    browserName: 'chromium',
+    viewport: { width: 1280, height: 800 },
+    launchOptions: { executablePath: process.env.POISE_CHROMIUM ?? '/usr/bin/chromium', args: chromiumArgs },
+  },
+  webServer: [
+    { command: 'npx vite preview --port 4173 --strictPort --bypass-lock', url: 'http://127.0.0.1:4173/', reuseExistingServer: false, timeout: 60_000 },
+    {
+      command: 'npx vite preview --port 4174 --strictPort --bypass-lock',
+      env: { POISE_NO_ISOLATION: '1' },
+      url: 'http://127.0.0.1:4174/', reuseExistingServer: false, timeout: 60_000,
+    },
+  ],
+});
