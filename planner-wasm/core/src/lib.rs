@@ -10,6 +10,8 @@
 
 pub mod error;
 pub mod model;
+pub mod planner;
+pub mod trajectory;
 
 pub use error::{Error, Result};
 pub use model::Model;
