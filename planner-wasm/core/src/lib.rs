@@ -8,8 +8,12 @@
 //! per rigid-body algorithm, free functions over model and workspace), `character/` (builders
 //! from URDF, BVH and glTF skins, anthropometry), `io/` (file formats).
 
+// Index loops read best in the numerical kernels, where several arrays share one index.
+#![allow(clippy::needless_range_loop)]
+
 pub mod error;
 pub mod model;
+pub mod optim;
 pub mod planner;
 pub mod trajectory;
 

@@ -1,0 +1,318 @@
+//! L-BFGS with box constraints (projected quasi-Newton), the optimiser of the paper's Sec. 4.4.
+//!
+//! Each iteration fixes the variables that sit on a bound with the gradient pushing outwards,
+//! takes the two-loop L-BFGS direction on the free ones, and searches along the projected path
+//! x(α) = P(x + α d) with an Armijo condition. This is the practical "projected L-BFGS" variant of
+//! L-BFGS-B (Byrd, Lu, Nocedal & Zhu 1995) without the generalised Cauchy point; it keeps every
+//! iterate feasible and needs only values and gradients.
+
+use std::ops::ControlFlow;
+
+/// Settings of a run.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LbfgsbSettings {
+    /// Correction pairs kept (the "m" of L-BFGS).
+    pub memory: usize,
+    /// Most iterations.
+    pub max_iterations: usize,
+    /// Stop when the infinity norm of the projected gradient is below this.
+    pub gradient_tolerance: f64,
+    /// Stop when an iteration lowers the cost by less than this fraction of |cost|.
+    pub relative_decrease: f64,
+}
+
+impl Default for LbfgsbSettings {
+    fn default() -> Self {
+        LbfgsbSettings {
+            memory: 8,
+            max_iterations: 200,
+            gradient_tolerance: 1e-8,
+            relative_decrease: 1e-10,
+        }
+    }
+}
+
+/// Why a run stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stop {
+    /// The projected gradient is small: a (local) minimum within the bounds.
+    Converged,
+    /// The cost stopped decreasing.
+    Stalled,
+    /// `max_iterations` reached.
+    MaxIterations,
+    /// The observer asked to stop (time budget, cancel).
+    Interrupted,
+    /// The cost or gradient became NaN or infinite.
+    NotFinite,
+}
+
+/// Result of a run; the solution is left in the `x` passed in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LbfgsbReport {
+    /// Final cost.
+    pub cost: f64,
+    /// Iterations done.
+    pub iterations: usize,
+    /// Cost evaluations done (each with its gradient).
+    pub evaluations: usize,
+    /// Why it stopped.
+    pub stop: Stop,
+}
+
+/// Minimises `f` over the box [lower, upper] starting from `x` (projected into the box first).
+/// `f(x, grad)` returns the cost and writes its gradient. `observe(iteration, cost)` is called
+/// after every iteration; returning `Break` stops the run.
+pub fn minimize(
+    x: &mut [f64],
+    lower: &[f64],
+    upper: &[f64],
+    settings: &LbfgsbSettings,
+    mut f: impl FnMut(&[f64], &mut [f64]) -> f64,
+    mut observe: impl FnMut(usize, f64) -> ControlFlow<()>,
+) -> LbfgsbReport {
+    let n = x.len();
+    debug_assert!(lower.len() == n && upper.len() == n);
+    project(x, lower, upper);
+    let mut g = vec![0.0; n];
+    let mut cost = f(x, &mut g);
+    let mut evaluations = 1;
+    let (mut s_hist, mut y_hist, mut rho): (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) =
+        (vec![], vec![], vec![]);
+    let (mut d, mut x_new, mut g_new, mut alpha_buf) = (
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; settings.memory],
+    );
+    let mut free = vec![true; n];
+    let report = |cost, iterations, evaluations, stop| LbfgsbReport {
+        cost,
+        iterations,
+        evaluations,
+        stop,
+    };
+    if !cost.is_finite() || g.iter().any(|v| !v.is_finite()) {
+        return report(cost, 0, evaluations, Stop::NotFinite);
+    }
+    for iter in 0..settings.max_iterations {
+        // Projected gradient and the free set.
+        let mut pg_norm: f64 = 0.0;
+        for i in 0..n {
+            let at_lower = x[i] <= lower[i] && g[i] > 0.0;
+            let at_upper = x[i] >= upper[i] && g[i] < 0.0;
+            free[i] = !(at_lower || at_upper);
+            if free[i] {
+                pg_norm = pg_norm.max(g[i].abs());
+            }
+        }
+        if pg_norm <= settings.gradient_tolerance {
+            return report(cost, iter, evaluations, Stop::Converged);
+        }
+        // Two-loop recursion on the free variables.
+        for i in 0..n {
+            d[i] = if free[i] { -g[i] } else { 0.0 };
+        }
+        let k = s_hist.len();
+        for j in (0..k).rev() {
+            let a = rho[j] * dot_free(&s_hist[j], &d, &free);
+            alpha_buf[j] = a;
+            axpy_free(-a, &y_hist[j], &mut d, &free);
+        }
+        if k > 0 {
+            let (s, y) = (&s_hist[k - 1], &y_hist[k - 1]);
+            let gamma = dot_free(s, y, &free) / dot_free(y, y, &free).max(f64::MIN_POSITIVE);
+            if gamma.is_finite() && gamma > 0.0 {
+                d.iter_mut().for_each(|v| *v *= gamma);
+            }
+        }
+        for j in 0..k {
+            let b = rho[j] * dot_free(&y_hist[j], &d, &free);
+            axpy_free(alpha_buf[j] - b, &s_hist[j], &mut d, &free);
+        }
+        let slope: f64 = d.iter().zip(&g).map(|(a, b)| a * b).sum();
+        if slope >= 0.0 || !slope.is_finite() {
+            // Not a descent direction: restart from steepest descent.
+            s_hist.clear();
+            y_hist.clear();
+            rho.clear();
+            for i in 0..n {
+                d[i] = if free[i] { -g[i] } else { 0.0 };
+            }
+        }
+        // Projected backtracking line search.
+        let mut step = if s_hist.is_empty() {
+            (1.0 / pg_norm).min(1.0)
+        } else {
+            1.0
+        };
+        let mut accepted = false;
+        let mut cost_new = cost;
+        for _ in 0..30 {
+            for i in 0..n {
+                x_new[i] = (x[i] + step * d[i]).clamp(lower[i], upper[i]);
+            }
+            cost_new = f(&x_new, &mut g_new);
+            evaluations += 1;
+            let decrease: f64 = g
+                .iter()
+                .zip(x_new.iter().zip(x.iter()))
+                .map(|(gi, (a, b))| gi * (a - b))
+                .sum();
+            if cost_new.is_finite() && cost_new <= cost + 1e-4 * decrease {
+                accepted = true;
+                break;
+            }
+            step *= 0.5;
+        }
+        if !accepted {
+            return report(cost, iter, evaluations, Stop::Stalled);
+        }
+        if g_new.iter().any(|v| !v.is_finite()) {
+            return report(cost, iter, evaluations, Stop::NotFinite);
+        }
+        // Memory update.
+        let s: Vec<f64> = x_new.iter().zip(x.iter()).map(|(a, b)| a - b).collect();
+        let y: Vec<f64> = g_new.iter().zip(g.iter()).map(|(a, b)| a - b).collect();
+        let sy: f64 = s.iter().zip(&y).map(|(a, b)| a * b).sum();
+        let yy: f64 = y.iter().map(|v| v * v).sum();
+        if sy > 1e-12 * yy.max(f64::MIN_POSITIVE) && sy > 0.0 {
+            if s_hist.len() == settings.memory {
+                s_hist.remove(0);
+                y_hist.remove(0);
+                rho.remove(0);
+            }
+            s_hist.push(s);
+            y_hist.push(y);
+            rho.push(1.0 / sy);
+        }
+        let previous = cost;
+        x.copy_from_slice(&x_new);
+        g.copy_from_slice(&g_new);
+        cost = cost_new;
+        if observe(iter + 1, cost).is_break() {
+            return report(cost, iter + 1, evaluations, Stop::Interrupted);
+        }
+        if previous - cost <= settings.relative_decrease * previous.abs().max(f64::MIN_POSITIVE) {
+            return report(cost, iter + 1, evaluations, Stop::Stalled);
+        }
+    }
+    report(
+        cost,
+        settings.max_iterations,
+        evaluations,
+        Stop::MaxIterations,
+    )
+}
+
+fn project(x: &mut [f64], lower: &[f64], upper: &[f64]) {
+    for i in 0..x.len() {
+        x[i] = x[i].clamp(lower[i], upper[i]);
+    }
+}
+
+fn dot_free(a: &[f64], b: &[f64], free: &[bool]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(free)
+        .filter(|(_, f)| **f)
+        .map(|((x, y), _)| x * y)
+        .sum()
+}
+
+fn axpy_free(alpha: f64, x: &[f64], y: &mut [f64], free: &[bool]) {
+    for i in 0..y.len() {
+        if free[i] {
+            y[i] += alpha * x[i];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rosenbrock(x: &[f64], g: &mut [f64]) -> f64 {
+        let mut f = 0.0;
+        g.iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..x.len() - 1 {
+            let (a, b) = (1.0 - x[i], x[i + 1] - x[i] * x[i]);
+            f += a * a + 100.0 * b * b;
+            g[i] += -2.0 * a - 400.0 * x[i] * b;
+            g[i + 1] += 200.0 * b;
+        }
+        f
+    }
+
+    #[test]
+    fn finds_the_unconstrained_rosenbrock_minimum() {
+        let mut x = vec![-1.2, 1.0, -0.5, 0.8];
+        let (lo, hi) = (vec![-5.0; 4], vec![5.0; 4]);
+        let s = LbfgsbSettings {
+            max_iterations: 500,
+            ..Default::default()
+        };
+        let r = minimize(&mut x, &lo, &hi, &s, rosenbrock, |_, _| {
+            ControlFlow::Continue(())
+        });
+        assert_eq!(r.stop, Stop::Converged, "{r:?}");
+        assert!(x.iter().all(|v| (v - 1.0).abs() < 1e-5), "{x:?}");
+    }
+
+    #[test]
+    fn stops_on_an_active_bound_with_kkt_conditions() {
+        // Minimum of Rosenbrock with x0 <= 0.5: x0 = 0.5 on the bound, x1 = 0.25.
+        let mut x = vec![-1.0, 2.0];
+        let (lo, hi) = (vec![-2.0, -2.0], vec![0.5, 2.0]);
+        let s = LbfgsbSettings {
+            max_iterations: 500,
+            ..Default::default()
+        };
+        let r = minimize(&mut x, &lo, &hi, &s, rosenbrock, |_, _| {
+            ControlFlow::Continue(())
+        });
+        assert!(matches!(r.stop, Stop::Converged | Stop::Stalled), "{r:?}");
+        assert!(
+            (x[0] - 0.5).abs() < 1e-9 && (x[1] - 0.25).abs() < 1e-5,
+            "{x:?}"
+        );
+        let mut g = [0.0; 2];
+        rosenbrock(&x, &mut g);
+        assert!(g[0] < 0.0, "the gradient pushes against the active bound");
+    }
+
+    #[test]
+    fn observer_can_interrupt_and_nan_is_reported() {
+        let mut x = vec![-1.2, 1.0];
+        let (lo, hi) = (vec![-5.0; 2], vec![5.0; 2]);
+        let r = minimize(
+            &mut x,
+            &lo,
+            &hi,
+            &LbfgsbSettings::default(),
+            rosenbrock,
+            |it, _| {
+                if it >= 3 {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            },
+        );
+        assert_eq!((r.stop, r.iterations), (Stop::Interrupted, 3));
+        let mut x = vec![0.0];
+        let r = minimize(
+            &mut x,
+            &[-1.0],
+            &[1.0],
+            &LbfgsbSettings::default(),
+            |_, g| {
+                g[0] = f64::NAN;
+                1.0
+            },
+            |_, _| ControlFlow::Continue(()),
+        );
+        assert_eq!(r.stop, Stop::NotFinite);
+    }
+}
