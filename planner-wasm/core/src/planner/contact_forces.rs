@@ -1,0 +1,284 @@
+//! Contact forces of one frame: the forces that best balance the required centroidal wrench
+//! while every force pushes and stays inside its friction cone.
+//!
+//! Given the motion, the Newton-Euler balance (the paper's Eq. 6) asks the contact forces for the
+//! wrench `w_req = (m (c̈ − g), L̇_G)`: linear momentum rate minus gravity, and angular momentum rate
+//! about the centre of mass G. Each contact point's force is written as a non-negative
+//! combination of the K edges of a pyramid inscribed in its Coulomb cone,
+//! f = Σ_k β_k (n + μ (cos θ_k t₁ + sin θ_k t₂)), β ≥ 0, θ_k = 2πk/K,
+//! so unilaterality and friction hold by construction (the paper constrains neither). The β
+//! solve min ‖A β − w_req‖²_W + ε ‖β‖² with β ≥ 0 is a small NNLS (`optim::nnls`).
+
+use glam::DVec3;
+
+use crate::optim::nnls::{nnls_gram, NnlsWorkspace};
+
+/// One active contact point of a frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactPoint {
+    /// Position in the world frame (m).
+    pub position: DVec3,
+    /// Unit surface normal in the world frame, pointing out of the surface into the character:
+    /// the direction of a pure pushing force on the character.
+    pub normal: DVec3,
+    /// Coulomb friction coefficient (≥ 0).
+    pub friction: f64,
+}
+
+/// Settings of the force solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceSettings {
+    /// Edges of the friction pyramid per contact point (≥ 3). Edges lie on the cone.
+    pub pyramid_edges: usize,
+    /// Weight of the moment rows relative to the force rows (1/m: converts N·m to N).
+    pub moment_weight: f64,
+    /// Tikhonov weight ε on the coefficients, relative to the squared body weight scale:
+    /// spreads the load over the points instead of putting it all on a few.
+    pub regularization: f64,
+}
+
+impl Default for ForceSettings {
+    fn default() -> Self {
+        ForceSettings {
+            pyramid_edges: 4,
+            moment_weight: 2.0,
+            regularization: 1e-4,
+        }
+    }
+}
+
+/// The forces of one frame and how well they balance.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ForceSolution {
+    /// Force the environment exerts on the character at each contact point (world, N), in the
+    /// order of the points given.
+    pub forces: Vec<DVec3>,
+    /// Σ f − F_req (world, N): the force part of the balance residual.
+    pub force_residual: DVec3,
+    /// Σ (p − G) × f − M_req (world, N·m, about G): the moment part.
+    pub moment_residual: DVec3,
+}
+
+/// Reusable buffers of the force solve.
+#[derive(Clone, Debug)]
+pub struct ForceWorkspace {
+    edges: Vec<DVec3>,
+    columns: Vec<[f64; 6]>,
+    gram: Vec<f64>,
+    rhs: Vec<f64>,
+    beta: Vec<f64>,
+    nnls: NnlsWorkspace,
+}
+
+impl Default for ForceWorkspace {
+    fn default() -> Self {
+        ForceWorkspace {
+            edges: vec![],
+            columns: vec![],
+            gram: vec![],
+            rhs: vec![],
+            beta: vec![],
+            nnls: NnlsWorkspace::new(64),
+        }
+    }
+}
+
+/// Two unit tangents completing `n` to a right-handed frame.
+pub fn tangents(n: DVec3) -> (DVec3, DVec3) {
+    let helper = if n.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+    let t1 = n.cross(helper).normalize();
+    (t1, n.cross(t1))
+}
+
+/// The contact forces that best produce the wrench (`force_required` (N), `moment_required`
+/// (N·m about `com`)) from `points`, all in the world frame. `weight_scale` (N, e.g. m·|g|) sets
+/// the regularisation scale. With no points the forces are empty and the residual is −w_req.
+pub fn solve_contact_forces(
+    points: &[ContactPoint],
+    com: DVec3,
+    force_required: DVec3,
+    moment_required: DVec3,
+    weight_scale: f64,
+    settings: &ForceSettings,
+    ws: &mut ForceWorkspace,
+) -> ForceSolution {
+    let k = settings.pyramid_edges.max(3);
+    let nvar = points.len() * k;
+    ws.edges.clear();
+    ws.columns.clear();
+    let wm = settings.moment_weight;
+    for p in points {
+        let n = p.normal.normalize_or_zero();
+        let (t1, t2) = tangents(n);
+        let r = p.position - com;
+        for e in 0..k {
+            let th = std::f64::consts::TAU * e as f64 / k as f64;
+            let g = n + (t1 * th.cos() + t2 * th.sin()) * p.friction.max(0.0);
+            let m = r.cross(g) * wm;
+            ws.edges.push(g);
+            ws.columns.push([g.x, g.y, g.z, m.x, m.y, m.z]);
+        }
+    }
+    let target = [
+        force_required.x,
+        force_required.y,
+        force_required.z,
+        moment_required.x * wm,
+        moment_required.y * wm,
+        moment_required.z * wm,
+    ];
+    ws.gram.clear();
+    ws.gram.resize(nvar * nvar, 0.0);
+    ws.rhs.clear();
+    ws.rhs.resize(nvar, 0.0);
+    ws.beta.clear();
+    ws.beta.resize(nvar, 0.0);
+    let eps = settings.regularization.max(1e-12) * (1.0 + weight_scale.abs() * 1e-3);
+    for i in 0..nvar {
+        let ci = &ws.columns[i];
+        ws.rhs[i] = (0..6).map(|r| ci[r] * target[r]).sum();
+        for j in 0..=i {
+            let cj = &ws.columns[j];
+            let v: f64 = (0..6).map(|r| ci[r] * cj[r]).sum();
+            ws.gram[i * nvar + j] = v;
+            ws.gram[j * nvar + i] = v;
+        }
+        ws.gram[i * nvar + i] += eps;
+    }
+    if nvar > 0 && nnls_gram(&ws.gram, &ws.rhs, &mut ws.beta, &mut ws.nnls).is_none() {
+        // Cannot happen for ε > 0 (G is positive definite); keep the feasible iterate found.
+        ws.beta.iter_mut().for_each(|b| *b = b.max(0.0));
+    }
+    let mut sol = ForceSolution {
+        forces: Vec::with_capacity(points.len()),
+        ..Default::default()
+    };
+    let (mut fsum, mut msum) = (DVec3::ZERO, DVec3::ZERO);
+    for (pi, p) in points.iter().enumerate() {
+        let f: DVec3 = (0..k)
+            .map(|e| ws.edges[pi * k + e] * ws.beta[pi * k + e])
+            .sum();
+        fsum += f;
+        msum += (p.position - com).cross(f);
+        sol.forces.push(f);
+    }
+    sol.force_residual = fsum - force_required;
+    sol.moment_residual = msum - moment_required;
+    sol
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn feet(z: f64) -> Vec<ContactPoint> {
+        // Two 0.16 × 0.26 m soles, 0.2 m apart, on flat ground.
+        let mut v = vec![];
+        for y in [-0.1, 0.1] {
+            for (dx, dy) in [(-0.08, -0.05), (0.18, -0.05), (0.18, 0.05), (-0.08, 0.05)] {
+                v.push(ContactPoint {
+                    position: DVec3::new(dx, y + dy, z),
+                    normal: DVec3::Z,
+                    friction: 0.7,
+                });
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn standing_forces_carry_the_weight_exactly() {
+        let (m, g) = (75.0, 9.81);
+        let com = DVec3::new(0.05, 0.0, 0.95);
+        let sol = solve_contact_forces(
+            &feet(0.0),
+            com,
+            DVec3::new(0.0, 0.0, m * g),
+            DVec3::ZERO,
+            m * g,
+            &ForceSettings::default(),
+            &mut ForceWorkspace::default(),
+        );
+        assert!(
+            sol.force_residual.length() < 1e-3 * m * g,
+            "{:?}",
+            sol.force_residual
+        );
+        assert!(
+            sol.moment_residual.length() < 1e-2,
+            "{:?}",
+            sol.moment_residual
+        );
+        let total: f64 = sol.forces.iter().map(|f| f.z).sum();
+        assert!((total - m * g).abs() < 1.0);
+        for f in &sol.forces {
+            assert!(f.z >= 0.0, "pushes");
+            assert!(f.truncate().length() <= 0.7 * f.z + 1e-9, "inside the cone");
+        }
+    }
+
+    #[test]
+    fn a_com_outside_the_support_cannot_be_balanced_statically() {
+        // The centre of mass 0.5 m in front of the toes: no pushing force can hold it.
+        let (m, g) = (75.0, 9.81);
+        let com = DVec3::new(0.7, 0.0, 0.95);
+        let sol = solve_contact_forces(
+            &feet(0.0),
+            com,
+            DVec3::new(0.0, 0.0, m * g),
+            DVec3::ZERO,
+            m * g,
+            &ForceSettings::default(),
+            &mut ForceWorkspace::default(),
+        );
+        let residual = sol.force_residual.length() + sol.moment_residual.length();
+        assert!(residual > 0.05 * m * g, "{sol:?}");
+        assert!(sol.forces.iter().all(|f| f.z >= 0.0));
+    }
+
+    /// Four points on a slope of `angle` rad around the centre of mass's vertical.
+    fn slope(angle: f64, friction: f64) -> Vec<ContactPoint> {
+        let n = DVec3::new(-angle.sin(), 0.0, angle.cos());
+        let (t1, t2) = (DVec3::new(angle.cos(), 0.0, angle.sin()), DVec3::Y);
+        [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+            .iter()
+            .map(|&(a, b)| ContactPoint {
+                position: (t1 * a + t2 * b) * 0.1,
+                normal: n,
+                friction,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn friction_holds_on_a_slope_only_when_mu_exceeds_its_tangent() {
+        // A body on a 30° slope stays put iff μ ≥ tan 30° ≈ 0.577. Eight pyramid edges keep
+        // μ cos(π/8) of the cone in every direction.
+        let (m, g) = (10.0, 9.81);
+        let settings = ForceSettings {
+            pyramid_edges: 8,
+            ..Default::default()
+        };
+        let com = DVec3::new(0.0, 0.0, 0.3);
+        let hold = |mu: f64| {
+            solve_contact_forces(
+                &slope(30f64.to_radians(), mu),
+                com,
+                DVec3::new(0.0, 0.0, m * g),
+                DVec3::ZERO,
+                m * g,
+                &settings,
+                &mut ForceWorkspace::default(),
+            )
+        };
+        let grip = hold(0.8);
+        assert!(grip.force_residual.length() < 1e-2 * m * g, "{grip:?}");
+        for f in &grip.forces {
+            let n = DVec3::new(-0.5, 0.0, 3f64.sqrt() / 2.0);
+            let fn_ = f.dot(n);
+            assert!(fn_ >= 0.0 && (*f - n * fn_).length() <= 0.8 * fn_ + 1e-9);
+        }
+        let slip = hold(0.4);
+        assert!(slip.force_residual.length() > 0.05 * m * g, "{slip:?}");
+    }
+}
