@@ -15,8 +15,16 @@ pub struct Error {
 
 impl Error {
     /// A new error about `source` at `location`.
-    pub fn new(source: impl Into<String>, location: impl Into<String>, message: impl Into<String>) -> Self {
-        Error { source: source.into(), location: location.into(), message: message.into() }
+    pub fn new(
+        source: impl Into<String>,
+        location: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Error {
+            source: source.into(),
+            location: location.into(),
+            message: message.into(),
+        }
     }
 }
 

@@ -86,7 +86,11 @@ pub struct Inertia {
 
 impl Inertia {
     /// A body without mass.
-    pub const ZERO: Inertia = Inertia { mass: 0.0, com: DVec3::ZERO, inertia: DMat3::ZERO };
+    pub const ZERO: Inertia = Inertia {
+        mass: 0.0,
+        com: DVec3::ZERO,
+        inertia: DMat3::ZERO,
+    };
 
     /// Sum of two bodies expressed in the same frame (parallel-axis theorem).
     pub fn add(&self, other: &Inertia) -> Inertia {
@@ -96,7 +100,11 @@ impl Inertia {
         }
         let com = (self.com * self.mass + other.com * other.mass) / mass;
         let shift = |i: &Inertia| i.inertia + parallel_axis(i.mass, i.com - com);
-        Inertia { mass, com, inertia: shift(self) + shift(other) }
+        Inertia {
+            mass,
+            com,
+            inertia: shift(self) + shift(other),
+        }
     }
 
     /// This body expressed in another frame: `pose` maps this body's frame into the new one.
@@ -139,7 +147,12 @@ pub enum Limb {
 impl Limb {
     /// All limbs in the column order of the RB-PRM pose files (left foot, right foot, left hand,
     /// right hand).
-    pub const ALL: [Limb; 4] = [Limb::LeftFoot, Limb::RightFoot, Limb::LeftHand, Limb::RightHand];
+    pub const ALL: [Limb; 4] = [
+        Limb::LeftFoot,
+        Limb::RightFoot,
+        Limb::LeftHand,
+        Limb::RightHand,
+    ];
 }
 
 /// A body part that can touch the environment through a planar patch of contact points
