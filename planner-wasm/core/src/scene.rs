@@ -35,6 +35,10 @@ use std::collections::{HashMap, HashSet};
 /// mesh is split into connected components.
 pub const WELD_TOLERANCE: f64 = 1e-6;
 
+/// Distance (m) a vertex may lie on the wrong side of a face plane of a component that is still
+/// taken as convex (grown to 1e-5 of the component's diagonal for large ones; the files are f32).
+pub const CONVEX_TOLERANCE: f64 = 1e-6;
+
 /// Largest component (triangles) tested for convexity; larger ones stay triangle meshes (the test
 /// is quadratic).
 pub const MAX_CONVEX_TEST_TRIANGLES: usize = 4096;
@@ -596,7 +600,7 @@ fn is_closed(tris: &[[u32; 3]]) -> bool {
 fn is_convex(tris: &[[u32; 3]], verts: &[u32], pos: &[DVec3]) -> bool {
     let pts: Vec<DVec3> = verts.iter().map(|&v| pos[v as usize]).collect();
     let (lo, hi) = bounds_of(pts.iter().copied()).unwrap_or_default();
-    let eps = 1e-7 * (hi - lo).length().max(1e-3);
+    let eps = CONVEX_TOLERANCE.max(1e-5 * (hi - lo).length());
     let mut any = false;
     for t in tris {
         let (a, b, c) = (pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
@@ -630,7 +634,7 @@ fn as_box(tris: &[[u32; 3]], pts: &[DVec3], pos: &[DVec3]) -> Option<PieceShape>
     for t in tris {
         let (a, b, c) = (pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
         let n = (b - a).cross(c - a).try_normalize()?;
-        if !dirs.iter().any(|d| d.dot(n).abs() > 1.0 - 1e-9) {
+        if !dirs.iter().any(|d| d.dot(n).abs() > 1.0 - 1e-6) {
             dirs.push(n);
             if dirs.len() > 3 {
                 return None;
@@ -644,7 +648,9 @@ fn as_box(tris: &[[u32; 3]], pts: &[DVec3], pos: &[DVec3]) -> Option<PieceShape>
     {
         return None;
     }
-    let (u, v) = (dirs[0], dirs[1]);
+    // Orthonormalise (the data is often f32).
+    let u = dirs[0];
+    let v = (dirs[1] - u * u.dot(dirs[1])).normalize();
     let w = u.cross(v);
     let axes = [u, v, w];
     let mut lo = [f64::INFINITY; 3];
@@ -656,7 +662,7 @@ fn as_box(tris: &[[u32; 3]], pts: &[DVec3], pos: &[DVec3]) -> Option<PieceShape>
             hi[k] = hi[k].max(d);
         }
     }
-    let tol = 1e-7 * (0..3).map(|k| hi[k] - lo[k]).fold(1e-3, f64::max);
+    let tol = CONVEX_TOLERANCE.max(1e-5 * (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max));
     for p in pts {
         for k in 0..3 {
             let d = axes[k].dot(*p);
