@@ -8,6 +8,8 @@
 //! obstacle towards the capsule, the direction that pushes the capsule out) and contact point
 //! `p` on the capsule axis, a small rigid motion of the capsule that moves `p` by `δp` changes the
 //! depth by `δd = −n · δp` (first order; exact for translations away from feature changes).
+//! For solid pieces the depth is the minimum translation distance that frees the whole capsule
+//! (so `axis_point` is the axis point farthest in along `n`, not a per-point depth).
 //! Against the scene that is the whole derivative; between two capsules i and j (normal from j
 //! to i) it is `δd = −n · (δp_i − δp_j)`. The planner's cost `d²` has derivative `−2 d n · δp`.
 
