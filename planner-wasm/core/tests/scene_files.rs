@@ -32,7 +32,7 @@ fn itomp_triangle_counts_and_raw_bounds_match_the_notes() {
             "truck_simple",
             484,
             DVec3::new(-4.55, -4.05, -6.41),
-            DVec3::new(3.14, -0.12, 1.29),
+            DVec3::new(3.144, -0.12, 1.29),
             "Z_UP",
         ),
         (

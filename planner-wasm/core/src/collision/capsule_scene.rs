@@ -106,7 +106,7 @@ impl CapsuleSceneQuery {
         max_distance: f64,
         mut f: impl FnMut(SceneContact),
     ) {
-        if !cap.is_valid() || !(max_distance >= 0.0) {
+        if !cap.is_valid() || max_distance.is_nan() || max_distance < 0.0 {
             return;
         }
         let reach = cap.radius + max_distance.min(1e6);

@@ -286,7 +286,7 @@ impl<'a, 'i> Reader<'a, 'i> {
             let corners = |this: &Self, pn: Node, buf: &mut Vec<u32>| -> Result<Vec<u32>> {
                 buf.clear();
                 this.indices(pn, buf)?;
-                if buf.len() % stride != 0 {
+                if !buf.chunks_exact(stride).remainder().is_empty() {
                     return Err(this.err(
                         pn,
                         format!(

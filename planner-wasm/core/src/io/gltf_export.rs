@@ -34,7 +34,7 @@ pub fn meshes_to_glb(parts: &[&MeshPart]) -> Vec<u8> {
     let mut meshes = Vec::new();
     let mut nodes = Vec::new();
     let mut push_view = |bin: &mut Vec<u8>, data: &[u8], target: u32| -> usize {
-        while bin.len() % 4 != 0 {
+        while bin.len() & 3 != 0 {
             bin.push(0);
         }
         views.push(json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": data.len(), "target": target}));
@@ -89,7 +89,7 @@ pub fn meshes_to_glb(parts: &[&MeshPart]) -> Vec<u8> {
             "attributes": {"POSITION": a0, "NORMAL": a0 + 1}, "indices": a0 + 2, "material": 0, "mode": 4}]}));
         nodes.push(json!({"name": part.name, "mesh": meshes.len() - 1}));
     }
-    while bin.len() % 4 != 0 {
+    while bin.len() & 3 != 0 {
         bin.push(0);
     }
     let node_ids: Vec<usize> = (0..nodes.len()).collect();
@@ -108,7 +108,7 @@ pub fn meshes_to_glb(parts: &[&MeshPart]) -> Vec<u8> {
         doc["buffers"] = Value::Array(vec![json!({"byteLength": bin.len()})]);
     }
     let mut js = serde_json::to_vec(&doc).unwrap_or_default();
-    while js.len() % 4 != 0 {
+    while js.len() & 3 != 0 {
         js.push(b' ');
     }
     let total = 12 + 8 + js.len() + if bin.is_empty() { 0 } else { 8 + bin.len() };
