@@ -11,10 +11,13 @@
 // Index loops read best in the numerical kernels, where several arrays share one index.
 #![allow(clippy::needless_range_loop)]
 
+pub mod collision;
 pub mod error;
+pub mod io;
 pub mod model;
 pub mod optim;
 pub mod planner;
+pub mod scene;
 pub mod trajectory;
 
 pub use error::{Error, Result};
