@@ -8,8 +8,11 @@
 //! per rigid-body algorithm, free functions over model and workspace), `character/` (builders
 //! from URDF, BVH and glTF skins, anthropometry), `io/` (file formats).
 
+pub mod dense;
 pub mod error;
 pub mod model;
+pub mod rng;
+pub mod spatial;
 
 pub use error::{Error, Result};
 pub use model::Model;
