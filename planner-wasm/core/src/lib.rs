@@ -8,11 +8,14 @@
 //! per rigid-body algorithm, free functions over model and workspace), `character/` (builders
 //! from URDF, BVH and glTF skins, anthropometry), `io/` (file formats).
 
+pub mod algorithm;
+pub mod data;
 pub mod dense;
 pub mod error;
 pub mod model;
 pub mod rng;
 pub mod spatial;
+pub mod test_models;
 
 pub use error::{Error, Result};
 pub use model::Model;
