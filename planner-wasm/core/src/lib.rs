@@ -12,6 +12,7 @@ pub mod algorithm;
 pub mod data;
 pub mod dense;
 pub mod error;
+pub mod kernel_bench;
 pub mod model;
 pub mod rng;
 pub mod spatial;
