@@ -128,8 +128,9 @@ pub fn free_body(seed: u64) -> Model {
     empty_model("free_body", joints, root)
 }
 
-/// A random humanoid-like tree: the floating base (6 joints) and 30 revolute joints with random
-/// unit axes, random placement rotations, plausible segment offsets with noise, and random
+/// A random humanoid-like tree: the floating base (6 joints) and 30 joints with random unit
+/// axes (all revolute except the prismatic `neck_1`, which exercises a sliding joint below
+/// rotating bodies), random placement rotations, plausible segment offsets with noise, and random
 /// inertias (two intermediate joints are massless). Legs (hip ×3, knee, ankle ×2), spine ×3,
 /// neck ×2, head, arms (shoulder ×3, elbow, wrist ×2). Frames: one per joint
 /// ("<joint>_link") plus "left_foot" and "right_foot" sole frames, which are the patch frames of
@@ -165,14 +166,12 @@ pub fn random_humanoid(seed: u64) -> Model {
                 body(rng, 0.1)
             };
             let name = format!("{prefix}_{n}");
-            joints.push(joint(
-                &name,
-                Some(p),
-                placement,
-                JointKind::Revolute,
-                rng.unit_vec3(),
-                b,
-            ));
+            let kind = if name == "neck_1" {
+                JointKind::Prismatic
+            } else {
+                JointKind::Revolute
+            };
+            joints.push(joint(&name, Some(p), placement, kind, rng.unit_vec3(), b));
             p = joints.len() - 1;
             ids.push(p);
         }

@@ -3,7 +3,7 @@
 
 #![allow(clippy::needless_range_loop)] // index loops read clearer in matrix tests
 
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 use poise_core::algorithm::*;
 use poise_core::data::Data;
 use poise_core::dense::Mat;
@@ -463,14 +463,24 @@ fn free_body_known_answers() {
     // At rest: the base must push with −m g, and hold the gravity moment of the offset com.
     let tau = rnea(&model, &mut data, &q, &zero, &zero, &[]).to_vec();
     assert!(tau[0].abs() < 1e-12 && tau[1].abs() < 1e-12 && (tau[2] - 9.81 * m).abs() < 1e-12);
-    let c = data.omi[5].transform_point3(body.com);
-    let moment = c.cross(DVec3::new(0.0, 0.0, 9.81 * m));
-    for k in 3..6 {
-        let o = data.omi[k].translation;
-        let expect = data.s[k]
-            .angular
-            .dot(moment - o.cross(DVec3::new(0.0, 0.0, 9.81 * m)));
-        assert!((tau[k] - expect).abs() < 1e-12, "moment on joint {k}");
+    // Independent answer: the base rotates Rz(q3) Ry(q4) Rx(q5) about the point (q0, q1, q2);
+    // the holding moment about that point is (c − o) × (m g up), projected on each axis.
+    let o = DVec3::new(q[0], q[1], q[2]);
+    let (rz, ry, rx) = (
+        DQuat::from_rotation_z(q[3]),
+        DQuat::from_rotation_y(q[4]),
+        DQuat::from_rotation_x(q[5]),
+    );
+    let c = o + rz * ry * rx * body.com;
+    let moment = (c - o).cross(DVec3::new(0.0, 0.0, 9.81 * m));
+    let axes = [DVec3::Z, rz * DVec3::Y, rz * ry * DVec3::X];
+    for (k, axis) in axes.iter().enumerate() {
+        let t = tau[3 + k];
+        assert!(
+            (t - axis.dot(moment)).abs() < 1e-12,
+            "moment on joint {}: {t}",
+            3 + k
+        );
     }
     assert!(
         moment.length() > 0.1,
