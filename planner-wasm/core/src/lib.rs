@@ -11,13 +11,20 @@
 // Index loops read best in the numerical kernels, where several arrays share one index.
 #![allow(clippy::needless_range_loop)]
 
+pub mod algorithm;
 pub mod collision;
+pub mod data;
+pub mod dense;
 pub mod error;
 pub mod io;
+pub mod kernel_bench;
 pub mod model;
 pub mod optim;
 pub mod planner;
+pub mod rng;
 pub mod scene;
+pub mod spatial;
+pub mod test_models;
 pub mod trajectory;
 
 pub use error::{Error, Result};

@@ -3,5 +3,3 @@
 //! - `nnls`: non-negative least squares (contact forces inside friction pyramids).
 pub mod lbfgsb;
 pub mod nnls;
-#[cfg(test)]
-pub(crate) mod test_rng;

@@ -145,7 +145,7 @@ fn solve_passive(g: &[f64], h: &[f64], n: usize, ws: &mut NnlsWorkspace) -> bool
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::optim::test_rng::Rng;
+    use crate::rng::SplitMix64 as Rng;
 
     /// Brute force: the best of all 2ⁿ passive sets whose unconstrained solution is feasible.
     fn brute(g: &[f64], h: &[f64]) -> Vec<f64> {
