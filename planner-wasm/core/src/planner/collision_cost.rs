@@ -1,0 +1,268 @@
+//! The collision cost of one configuration (the paper's Eq. 2) and its exact gradient.
+//!
+//! C_col(q) = Σ_capsules Σ_pieces max(0, δ − sd)² + Σ_pairs max(0, δ − sd)², where sd is the
+//! signed distance (m) of a body capsule to a scene piece or to another body capsule and δ ≥ 0 a
+//! safety margin (m): with δ = 0 this is the paper's sum of squared penetration depths; a small
+//! δ keeps the optimiser's answer clear of the surfaces by that much, so the reported
+//! penetration ends at zero instead of just under the stopping tolerance.
+//!
+//! Gradient: a capsule's signed distance changes as δsd = n · δp for its closest axis point p and
+//! the unit normal n from the obstacle towards it (`crate::collision`), so
+//! ∂C/∂q_k = −2 (δ − sd) n · (S_k × p) over the joints k that move the capsule — no finite
+//! differences, and only the capsules near an obstacle cost anything.
+
+use glam::DVec3;
+
+use crate::collision::{
+    self_collisions, CapsuleSceneQuery, SceneContact, SelfCollisionPairs, SelfContact, WorldCapsule,
+};
+use crate::data::Data;
+use crate::model::Model;
+use crate::scene::Scene;
+
+/// Per-thread buffers of the collision cost.
+#[derive(Default)]
+pub struct CollisionWorkspace {
+    /// World capsules of the current configuration, in `Model::capsules` order.
+    pub capsules: Vec<WorldCapsule>,
+    query: CapsuleSceneQuery,
+    scene_contacts: Vec<SceneContact>,
+    self_contacts: Vec<SelfContact>,
+}
+
+/// What one evaluation found.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CollisionReport {
+    /// The cost C_col (m²).
+    pub cost: f64,
+    /// Deepest penetration of a body capsule into the scene (m, ≥ 0; margin not included).
+    pub scene_penetration: f64,
+    /// Deepest penetration between two body capsules (m, ≥ 0).
+    pub self_penetration: f64,
+}
+
+/// The collision terms of one configuration.
+pub struct CollisionCost<'a> {
+    /// The character.
+    pub model: &'a Model,
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Capsule pairs tested for self collision.
+    pub pairs: &'a SelfCollisionPairs,
+    /// Safety margin δ (m, ≥ 0).
+    pub margin: f64,
+    /// Weight of the self-collision terms relative to the scene terms.
+    pub self_weight: f64,
+}
+
+impl CollisionCost<'_> {
+    /// Evaluates the cost at the configuration whose forward kinematics is in `data`
+    /// (`forward_kinematics` must have run). Capsules with `skip_scene[i]` set (those of limbs in
+    /// active contact, which touch the scene by design) are left out of the scene terms.
+    /// When `grad` is given (length nv), `scale · ∂C/∂q` is added to it.
+    pub fn evaluate(
+        &self,
+        data: &Data,
+        skip_scene: &[bool],
+        ws: &mut CollisionWorkspace,
+        mut grad: Option<(&mut [f64], f64)>,
+    ) -> CollisionReport {
+        let model = self.model;
+        ws.capsules.clear();
+        ws.capsules.extend(model.capsules.iter().map(|c| {
+            let pose = &data.omi[c.joint];
+            WorldCapsule::new(
+                pose.transform_point3(c.a),
+                pose.transform_point3(c.b),
+                c.radius,
+            )
+        }));
+        let mut report = CollisionReport::default();
+        for (i, cap) in ws.capsules.iter().enumerate() {
+            if skip_scene.get(i).copied().unwrap_or(false) {
+                continue;
+            }
+            ws.query
+                .contacts(self.scene, cap, self.margin, &mut ws.scene_contacts);
+            for c in &ws.scene_contacts {
+                let gap = self.margin - c.signed_distance;
+                if gap <= 0.0 {
+                    continue;
+                }
+                report.cost += gap * gap;
+                report.scene_penetration = report.scene_penetration.max(c.depth);
+                if let Some((g, scale)) = grad.as_mut() {
+                    add_point_gradient(
+                        model,
+                        data,
+                        model.capsules[i].joint,
+                        c.axis_point,
+                        c.normal,
+                        -2.0 * gap * *scale,
+                        g,
+                    );
+                }
+            }
+        }
+        self_collisions(self.pairs, &ws.capsules, self.margin, &mut ws.self_contacts);
+        for sc in &ws.self_contacts {
+            let c = &sc.contact;
+            let gap = self.margin - c.signed_distance;
+            if gap <= 0.0 {
+                continue;
+            }
+            report.cost += self.self_weight * gap * gap;
+            report.self_penetration = report.self_penetration.max(c.depth);
+            if let Some((g, scale)) = grad.as_mut() {
+                let s = -2.0 * gap * self.self_weight * *scale;
+                add_point_gradient(
+                    model,
+                    data,
+                    model.capsules[sc.i].joint,
+                    c.axis_point_i,
+                    c.normal,
+                    s,
+                    g,
+                );
+                add_point_gradient(
+                    model,
+                    data,
+                    model.capsules[sc.j].joint,
+                    c.axis_point_j,
+                    -c.normal,
+                    s,
+                    g,
+                );
+            }
+        }
+        report
+    }
+}
+
+/// Adds `scale · dir · ∂p/∂q` to `grad` (nv) for the world point `p` moving with the body of
+/// `joint`: column k is `S_k × p` for each joint k on the path to the root.
+pub fn add_point_gradient(
+    model: &Model,
+    data: &Data,
+    joint: usize,
+    p: DVec3,
+    dir: DVec3,
+    scale: f64,
+    grad: &mut [f64],
+) {
+    let mut k = Some(joint);
+    while let Some(j) = k {
+        grad[j] += scale * dir.dot(data.s[j].point_velocity(p));
+        k = model.joints[j].parent;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithm::forward_kinematics;
+    use crate::model::Capsule;
+    use crate::rng::SplitMix64;
+    use crate::test_models::random_humanoid;
+
+    /// The test humanoid with a capsule on every body, standing over a ground half-space that
+    /// some capsules penetrate.
+    fn setup() -> (Model, Scene) {
+        let mut model = random_humanoid(3);
+        model.capsules = (6..model.nv())
+            .filter(|&j| model.joints[j].body.mass > 0.0)
+            .map(|j| Capsule {
+                name: model.joints[j].name.clone(),
+                joint: j,
+                a: DVec3::ZERO,
+                b: DVec3::new(0.0, 0.0, -0.25),
+                radius: 0.05,
+            })
+            .collect();
+        let scene = Scene::ground_plane(0.6).unwrap();
+        (model, scene)
+    }
+
+    #[test]
+    fn gradient_matches_finite_differences() {
+        let (model, scene) = setup();
+        let pairs = SelfCollisionPairs::from_exclusions(model.capsules.len(), &[]);
+        let cost = CollisionCost {
+            model: &model,
+            scene: &scene,
+            pairs: &pairs,
+            margin: 0.02,
+            self_weight: 0.5,
+        };
+        let mut rng = SplitMix64::new(11);
+        let mut data = Data::new(&model);
+        let mut ws = CollisionWorkspace::default();
+        let skip = vec![false; model.capsules.len()];
+        let mut checked = 0;
+        for _ in 0..6 {
+            let mut q = vec![0.0; model.nv()];
+            rng.fill(&mut q, 0.6);
+            q[2] = 0.9;
+            forward_kinematics(&model, &mut data, &q);
+            let mut g = vec![0.0; model.nv()];
+            let r = cost.evaluate(&data, &skip, &mut ws, Some((&mut g, 1.0)));
+            if r.cost == 0.0 {
+                continue;
+            }
+            checked += 1;
+            let h = 1e-6;
+            for k in 0..model.nv() {
+                let mut qp = q.clone();
+                qp[k] += h;
+                forward_kinematics(&model, &mut data, &qp);
+                let cp = cost.evaluate(&data, &skip, &mut ws, None).cost;
+                qp[k] -= 2.0 * h;
+                forward_kinematics(&model, &mut data, &qp);
+                let cm = cost.evaluate(&data, &skip, &mut ws, None).cost;
+                let fd = (cp - cm) / (2.0 * h);
+                assert!(
+                    (fd - g[k]).abs() <= 1e-5 * (1.0 + g[k].abs()),
+                    "joint {k}: analytic {} vs fd {fd}",
+                    g[k]
+                );
+            }
+        }
+        assert!(
+            checked >= 3,
+            "the poses must collide for the test to mean anything"
+        );
+    }
+
+    #[test]
+    fn reports_penetration_depths_and_skips_contact_limbs() {
+        let (model, scene) = setup();
+        let pairs = SelfCollisionPairs::from_exclusions(model.capsules.len(), &[]);
+        let cost = CollisionCost {
+            model: &model,
+            scene: &scene,
+            pairs: &pairs,
+            margin: 0.0,
+            self_weight: 1.0,
+        };
+        let mut data = Data::new(&model);
+        let mut q = vec![0.0; model.nv()];
+        q[2] = 0.5;
+        forward_kinematics(&model, &mut data, &q);
+        let mut ws = CollisionWorkspace::default();
+        let r = cost.evaluate(&data, &vec![false; model.capsules.len()], &mut ws, None);
+        // The deepest capsule point below z = 0.6 is its lowest end point minus the radius.
+        let lowest = ws
+            .capsules
+            .iter()
+            .map(|c| c.a.z.min(c.b.z) - c.radius)
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (r.scene_penetration - (0.6 - lowest)).abs() < 1e-9,
+            "{} vs {}",
+            r.scene_penetration,
+            0.6 - lowest
+        );
+        let r_skip = cost.evaluate(&data, &vec![true; model.capsules.len()], &mut ws, None);
+        assert_eq!(r_skip.scene_penetration, 0.0);
+    }
+}
