@@ -20,6 +20,7 @@ pub mod io;
 pub mod kernel_bench;
 pub mod model;
 pub mod optim;
+pub mod parallel;
 pub mod planner;
 pub mod rng;
 pub mod scene;

@@ -1,6 +1,13 @@
 //! The three-phase planner. One file per phase or algorithm:
-//! - `min_jerk`: phase 1, minimum-jerk interpolation of the key poses.
-//! - `contact_forces`: the per-frame force solve inside friction pyramids.
+//! - `min_jerk`: phase 1, minimum-jerk interpolation of the key poses;
+//! - `collision_free`: phase 2, collision-free planning of the free limbs;
+//! - `collision_cost`: the collision cost (Eq. 2) and its exact gradient;
+//! - `contact_forces`: the per-frame force solve inside friction pyramids;
+//! - `keyframe_vars`: the map between optimiser variables and keyframes;
+//! - `control`: time budget, cancellation and progress.
 pub mod collision_cost;
+pub mod collision_free;
 pub mod contact_forces;
+pub mod control;
+pub mod keyframe_vars;
 pub mod min_jerk;

@@ -1,0 +1,22 @@
+//! Order-preserving parallel map: rayon when the `parallel` feature is on, a plain loop
+//! otherwise. Each item is computed independently and results come back in input order, so the
+//! output never depends on the thread count.
+
+/// `items.map(f)` in parallel, results in input order.
+#[cfg(feature = "parallel")]
+pub fn par_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync + Send) -> Vec<R> {
+    use rayon::prelude::*;
+    items.par_iter().map(f).collect()
+}
+
+/// `items.map(f)`, results in input order.
+#[cfg(not(feature = "parallel"))]
+pub fn par_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync + Send) -> Vec<R> {
+    items.iter().map(f).collect()
+}
+
+/// `(0..n).map(f)` in parallel, results in order.
+pub fn par_range<R: Send>(n: usize, f: impl Fn(usize) -> R + Sync + Send) -> Vec<R> {
+    let idx: Vec<usize> = (0..n).collect();
+    par_map(&idx, |&i| f(i))
+}

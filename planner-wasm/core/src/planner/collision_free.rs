@@ -1,0 +1,551 @@
+//! Phase 2: collision-free planning of the free limbs (the paper's Sec. 4.2, Eq. 1-2).
+//!
+//! In each segment between two key poses only the joints on the chains of end-effectors without
+//! an active contact move (plus any the caller adds); the key poses themselves stay fixed. The
+//! cost is the mean over the segment's samples of `w_col C_col(q_t) + w_acc ‖q̈_t‖²`, plus a small
+//! pull towards the initial trajectory, minimised by L-BFGS with box constraints (joint position
+//! and velocity limits) using the exact gradient of `collision_cost`.
+//!
+//! Because key poses are fixed, segments are independent problems: they run in parallel, and in
+//! each, restart 0 starts from the phase-1 trajectory; only if it does not come out collision-free
+//! do `restarts − 1` seeded, perturbed starts run (in parallel) and the best is kept — the
+//! paper's parallel stochastic optimisation (after Park et al. 2012). Every restart has its own
+//! seed, so the result is the same for any thread count.
+
+use std::ops::ControlFlow;
+
+use crate::algorithm::forward_kinematics;
+use crate::collision::SelfCollisionPairs;
+use crate::data::Data;
+use crate::model::Model;
+use crate::optim::lbfgsb::{minimize, LbfgsbSettings};
+use crate::parallel::par_range;
+use crate::planner::collision_cost::{CollisionCost, CollisionWorkspace};
+use crate::planner::control::{Control, Progress};
+use crate::planner::keyframe_vars::{KeyframeVars, Slot};
+use crate::rng::SplitMix64;
+use crate::scene::Scene;
+use crate::trajectory::{HermiteWeights, Trajectory};
+
+/// Settings of phase 2.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct CollisionFreeSettings {
+    /// Starts per segment (the first unperturbed).
+    pub restarts: usize,
+    /// L-BFGS iterations per start.
+    pub max_iterations: usize,
+    /// A trajectory is collision-free when no sample penetrates deeper than this (m).
+    pub tolerance: f64,
+    /// Clearance the cost asks for (m).
+    pub margin: f64,
+    /// Weight of the collision cost (1/m²): 1e4 makes 1 cm of penetration cost 1.
+    pub collision_weight: f64,
+    /// Weight of squared accelerations (s⁴/rad²).
+    pub acceleration_weight: f64,
+    /// Weight of the squared distance to the initial keyframes (1/rad²).
+    pub deviation_weight: f64,
+    /// Standard deviation of the perturbation of restarts (rad, or m for prismatic joints).
+    pub noise: f64,
+    /// Base seed; restart r of segment j uses a seed derived from (seed, j, r).
+    pub seed: u64,
+}
+
+impl Default for CollisionFreeSettings {
+    fn default() -> Self {
+        CollisionFreeSettings {
+            restarts: 4,
+            max_iterations: 80,
+            tolerance: 1e-3,
+            margin: 0.01,
+            collision_weight: 1e4,
+            acceleration_weight: 1e-4,
+            deviation_weight: 1e-2,
+            noise: 0.3,
+            seed: 1,
+        }
+    }
+}
+
+/// What moves in one segment and which capsules may touch the scene there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SegmentFreedom {
+    /// Per joint (nv): true when the joint may move in this segment.
+    pub free_joints: Vec<bool>,
+    /// Per capsule: true for capsules of limbs in contact, left out of the scene cost.
+    pub skip_scene: Vec<bool>,
+}
+
+/// How one segment came out.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SegmentReport {
+    /// Deepest penetration over the segment's samples before phase 2 (m).
+    pub penetration_before: f64,
+    /// ... and after (m).
+    pub penetration_after: f64,
+    /// Starts run (1 when the first came out collision-free or there was nothing to do).
+    pub starts: usize,
+    /// Which start was kept.
+    pub chosen: usize,
+    /// L-BFGS iterations summed over starts.
+    pub iterations: usize,
+    /// Whether the kept trajectory is collision-free (penetration ≤ tolerance).
+    pub collision_free: bool,
+}
+
+/// The problem of phase 2.
+pub struct CollisionFreeProblem<'a> {
+    pub model: &'a Model,
+    pub scene: &'a Scene,
+    pub pairs: &'a SelfCollisionPairs,
+    /// Keyframe index of each key pose (n, increasing, first 0, last l − 1).
+    pub key_keyframes: &'a [usize],
+    /// One per segment (n − 1).
+    pub segments: &'a [SegmentFreedom],
+    /// Times (s) at which the cost is evaluated (the output frames); sorted.
+    pub sample_times: &'a [f64],
+}
+
+/// Runs phase 2 on `initial` and returns the collision-free trajectory with a report per segment.
+pub fn collision_free(
+    problem: &CollisionFreeProblem,
+    initial: &Trajectory,
+    settings: &CollisionFreeSettings,
+    control: &Control,
+) -> (Trajectory, Vec<SegmentReport>) {
+    let nseg = problem.segments.len();
+    let results = par_range(nseg, |j| {
+        solve_segment(problem, initial, j, settings, control)
+    });
+    let mut out = initial.clone();
+    let mut reports = Vec::with_capacity(nseg);
+    for (j, (traj, report)) in results.into_iter().enumerate() {
+        let (a, b) = (problem.key_keyframes[j], problem.key_keyframes[j + 1]);
+        let nv = initial.nv;
+        out.q[(a + 1) * nv..b * nv].copy_from_slice(&traj.q[(a + 1) * nv..b * nv]);
+        out.qd[(a + 1) * nv..b * nv].copy_from_slice(&traj.qd[(a + 1) * nv..b * nv]);
+        reports.push(report);
+    }
+    (out, reports)
+}
+
+/// Samples of segment j: output frames inside it and its interior keyframes.
+fn segment_samples(
+    problem: &CollisionFreeProblem,
+    traj: &Trajectory,
+    j: usize,
+) -> Vec<(usize, HermiteWeights, f64)> {
+    let (a, b) = (problem.key_keyframes[j], problem.key_keyframes[j + 1]);
+    let (t0, t1) = (traj.times[a], traj.times[b]);
+    let mut times: Vec<f64> = problem
+        .sample_times
+        .iter()
+        .copied()
+        .filter(|t| *t > t0 && *t < t1)
+        .collect();
+    times.extend(&traj.times[a + 1..b]);
+    times.sort_by(f64::total_cmp);
+    times.dedup_by(|x, y| (*x - *y).abs() < 1e-9);
+    times
+        .into_iter()
+        .map(|t| {
+            let (k, s) = traj.locate(t);
+            (
+                k,
+                HermiteWeights::at(s, traj.times[k + 1] - traj.times[k]),
+                t,
+            )
+        })
+        .collect()
+}
+
+struct SegmentObjective<'p, 'a> {
+    problem: &'p CollisionFreeProblem<'a>,
+    vars: KeyframeVars,
+    samples: Vec<(usize, HermiteWeights, f64)>,
+    x0: Vec<f64>,
+    skip: &'p [bool],
+    settings: CollisionFreeSettings,
+}
+
+struct SegmentWork {
+    data: Data,
+    col: CollisionWorkspace,
+    traj: Trajectory,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    gq: Vec<f64>,
+    gqdd: Vec<f64>,
+    zeros: Vec<f64>,
+}
+
+impl SegmentObjective<'_, '_> {
+    fn cost(&self, x: &[f64], grad: Option<&mut [f64]>, w: &mut SegmentWork) -> (f64, f64) {
+        let p = self.problem;
+        let nv = p.model.nv();
+        let cost_fn = CollisionCost {
+            model: p.model,
+            scene: p.scene,
+            pairs: p.pairs,
+            margin: self.settings.margin,
+            self_weight: 1.0,
+        };
+        self.vars.scatter(x, &mut w.traj);
+        let inv_n = 1.0 / self.samples.len().max(1) as f64;
+        let mut total = 0.0;
+        let mut deepest: f64 = 0.0;
+        let mut grad = grad;
+        if let Some(g) = grad.as_deref_mut() {
+            g.iter_mut().for_each(|v| *v = 0.0);
+        }
+        for (k, hw, t) in &self.samples {
+            w.traj.eval_into(*t, &mut w.q, &mut w.qd, &mut w.qdd);
+            forward_kinematics(p.model, &mut w.data, &w.q);
+            w.gq.iter_mut().for_each(|v| *v = 0.0);
+            let scale = self.settings.collision_weight * inv_n;
+            let r = cost_fn.evaluate(
+                &w.data,
+                self.skip,
+                &mut w.col,
+                grad.is_some().then_some((&mut w.gq[..], scale)),
+            );
+            deepest = deepest.max(r.scene_penetration).max(r.self_penetration);
+            let acc: f64 = w.qdd.iter().map(|a| a * a).sum();
+            total += scale * r.cost + self.settings.acceleration_weight * inv_n * acc;
+            if let Some(g) = grad.as_deref_mut() {
+                for c in 0..nv {
+                    w.gqdd[c] = 2.0 * self.settings.acceleration_weight * inv_n * w.qdd[c];
+                }
+                self.vars
+                    .add_sample_gradient(*k, hw, &w.gq, &w.zeros, &w.gqdd, g);
+            }
+        }
+        let inv_v = 1.0 / self.vars.len().max(1) as f64;
+        for (v, (xi, x0)) in x.iter().zip(&self.x0).enumerate() {
+            let d = xi - x0;
+            total += self.settings.deviation_weight * inv_v * d * d;
+            if let Some(g) = grad.as_deref_mut() {
+                g[v] += 2.0 * self.settings.deviation_weight * inv_v * d;
+            }
+        }
+        (total, deepest)
+    }
+}
+
+fn solve_segment(
+    problem: &CollisionFreeProblem,
+    initial: &Trajectory,
+    j: usize,
+    settings: &CollisionFreeSettings,
+    control: &Control,
+) -> (Trajectory, SegmentReport) {
+    let model = problem.model;
+    let nv = model.nv();
+    let (a, b) = (problem.key_keyframes[j], problem.key_keyframes[j + 1]);
+    let seg = &problem.segments[j];
+    let vars = KeyframeVars::new(nv, initial.len(), |i, _slot, c| {
+        i > a && i < b && seg.free_joints[c]
+    });
+    let samples = segment_samples(problem, initial, j);
+    let objective = SegmentObjective {
+        problem,
+        x0: vars.gather(initial),
+        vars,
+        samples,
+        skip: &seg.skip_scene,
+        settings: *settings,
+    };
+    let work = || SegmentWork {
+        data: Data::new(model),
+        col: CollisionWorkspace::default(),
+        traj: initial.clone(),
+        q: vec![0.0; nv],
+        qd: vec![0.0; nv],
+        qdd: vec![0.0; nv],
+        gq: vec![0.0; nv],
+        gqdd: vec![0.0; nv],
+        zeros: vec![0.0; nv],
+    };
+    let mut w0 = work();
+    let (_, before) = objective.cost(&objective.x0, None, &mut w0);
+    let mut report = SegmentReport {
+        penetration_before: before,
+        penetration_after: before,
+        starts: 1,
+        chosen: 0,
+        iterations: 0,
+        collision_free: before <= settings.tolerance,
+    };
+    if report.collision_free || objective.vars.is_empty() {
+        return (initial.clone(), report);
+    }
+    let (lower, upper) = bounds(model, &objective.vars);
+    let lbfgs = LbfgsbSettings {
+        max_iterations: settings.max_iterations,
+        ..Default::default()
+    };
+    let run = |r: usize| -> (Vec<f64>, f64, f64, usize) {
+        let mut w = work();
+        let mut x = objective.x0.clone();
+        if r > 0 {
+            let mut rng = SplitMix64::new(
+                settings.seed ^ ((j as u64) << 32) ^ (r as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
+            );
+            for (v, xi) in x.iter_mut().enumerate() {
+                if objective.vars.owners[v].1 == Slot::Position {
+                    *xi += settings.noise * rng.normal();
+                }
+            }
+        }
+        let rep = minimize(
+            &mut x,
+            &lower,
+            &upper,
+            &lbfgs,
+            |x, g| objective.cost(x, Some(g), &mut w).0,
+            |_, _| {
+                if control.should_stop() {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            },
+        );
+        let (cost, deepest) = objective.cost(&x, None, &mut w);
+        (x, cost, deepest, rep.iterations)
+    };
+    let mut best = run(0);
+    report.iterations = best.3;
+    if best.2 > settings.tolerance && settings.restarts > 1 && !control.should_stop() {
+        let others = par_range(settings.restarts - 1, |r| run(r + 1));
+        report.starts = settings.restarts;
+        for (r, cand) in others.into_iter().enumerate() {
+            report.iterations += cand.3;
+            let better = match (cand.2 <= settings.tolerance, best.2 <= settings.tolerance) {
+                (true, false) => true,
+                (false, true) => false,
+                (true, true) => cand.1 < best.1,
+                (false, false) => cand.2 < best.2,
+            };
+            if better {
+                best = cand;
+                report.chosen = r + 1;
+            }
+        }
+    }
+    control.report(Progress {
+        phase: "phase2",
+        fraction: 1.0,
+        iteration: j,
+        costs: vec![("penetration_m", best.2)],
+    });
+    let mut traj = initial.clone();
+    objective.vars.scatter(&best.0, &mut traj);
+    report.penetration_after = best.2;
+    report.collision_free = best.2 <= settings.tolerance;
+    (traj, report)
+}
+
+/// Box bounds of the variables: joint position limits for positions, velocity limits for
+/// velocities.
+pub fn bounds(model: &Model, vars: &KeyframeVars) -> (Vec<f64>, Vec<f64>) {
+    vars.owners
+        .iter()
+        .map(|&(_, slot, c)| {
+            let l = &model.joints[c].limits;
+            match slot {
+                Slot::Position => (l.lower, l.upper),
+                Slot::Velocity => (-l.velocity, l.velocity),
+            }
+        })
+        .unzip()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Capsule, Inertia, Joint, JointKind, JointLimits, Provenance, RootInfo};
+    use crate::planner::control::unbounded;
+    use crate::planner::min_jerk::{min_jerk, KeyPoses, KeyVelocities};
+    use glam::{DAffine3, DMat3, DVec3};
+
+    /// A fixed base (six zero-range root joints) carrying a two-link planar arm in the x-z plane:
+    /// shoulder at the origin rotating about y, upper arm and forearm 0.4 m along +x.
+    fn arm() -> Model {
+        let mut joints = vec![];
+        for (i, axis) in [DVec3::X, DVec3::Y, DVec3::Z, DVec3::X, DVec3::Y, DVec3::Z]
+            .into_iter()
+            .enumerate()
+        {
+            joints.push(Joint {
+                name: format!("root{i}"),
+                parent: i.checked_sub(1),
+                placement: DAffine3::IDENTITY,
+                kind: if i < 3 {
+                    JointKind::Prismatic
+                } else {
+                    JointKind::Revolute
+                },
+                axis,
+                limits: JointLimits {
+                    lower: 0.0,
+                    upper: 0.0,
+                    velocity: 0.0,
+                    effort: f64::INFINITY,
+                },
+                body: Inertia::ZERO,
+                actuated: false,
+            });
+        }
+        let body = Inertia {
+            mass: 1.0,
+            com: DVec3::new(0.2, 0.0, 0.0),
+            inertia: DMat3::IDENTITY * 0.01,
+        };
+        let limits = JointLimits {
+            lower: -3.0,
+            upper: 3.0,
+            velocity: 20.0,
+            effort: 100.0,
+        };
+        joints.push(Joint {
+            name: "shoulder".into(),
+            parent: Some(5),
+            placement: DAffine3::IDENTITY,
+            kind: JointKind::Revolute,
+            axis: DVec3::Y,
+            limits,
+            body,
+            actuated: true,
+        });
+        joints.push(Joint {
+            name: "elbow".into(),
+            parent: Some(6),
+            placement: DAffine3::from_translation(DVec3::new(0.4, 0.0, 0.0)),
+            kind: JointKind::Revolute,
+            axis: DVec3::Y,
+            limits,
+            body,
+            actuated: true,
+        });
+        let capsule = |name: &str, joint| Capsule {
+            name: name.into(),
+            joint,
+            a: DVec3::new(0.05, 0.0, 0.0),
+            b: DVec3::new(0.4, 0.0, 0.0),
+            radius: 0.04,
+        };
+        Model {
+            name: "arm".into(),
+            joints,
+            frames: vec![],
+            end_effectors: vec![],
+            capsules: vec![capsule("upper", 6), capsule("fore", 7)],
+            self_collision_exclusions: vec![(0, 1)],
+            payloads: vec![],
+            root: RootInfo {
+                translation: [0, 1, 2],
+                rotation: [3, 4, 5],
+                root_link: 5,
+            },
+            gravity: DVec3::new(0.0, 0.0, -9.81),
+            provenance: Provenance::default(),
+        }
+    }
+
+    #[test]
+    fn an_arm_swings_around_an_obstacle_and_the_result_is_thread_count_independent() {
+        // The arm swings from pointing down-forward to up-forward (shoulder −1.2 → +1.2 rad about
+        // y); a post stands in the way of the straight (min-jerk) path at the horizontal.
+        let model = arm();
+        let mut sb = crate::scene::SceneBuilder::new();
+        sb.add_box(
+            "post",
+            DAffine3::from_translation(DVec3::new(0.6, 0.0, 0.0)),
+            DVec3::new(0.06, 0.3, 0.06),
+        )
+        .unwrap();
+        let scene = sb.build().unwrap();
+        let nv = model.nv();
+        let mut p0 = vec![0.0; nv];
+        let mut p1 = vec![0.0; nv];
+        p0[6] = -1.2;
+        p1[6] = 1.2;
+        p0[7] = 0.3;
+        p1[7] = -0.3;
+        let poses = [p0, p1].concat();
+        let init = min_jerk(
+            &KeyPoses {
+                nv,
+                poses: &poses,
+                durations: &[1.0],
+                free: None,
+            },
+            6,
+            KeyVelocities::Zero,
+        )
+        .unwrap();
+        let pairs = SelfCollisionPairs::new(&model);
+        let mut free = vec![false; nv];
+        free[6] = true;
+        free[7] = true;
+        let segments = [SegmentFreedom {
+            free_joints: free,
+            skip_scene: vec![false; 2],
+        }];
+        let sample_times: Vec<f64> = (0..=40).map(|i| i as f64 / 40.0).collect();
+        let problem = CollisionFreeProblem {
+            model: &model,
+            scene: &scene,
+            pairs: &pairs,
+            key_keyframes: &[0, init.len() - 1],
+            segments: &segments,
+            sample_times: &sample_times,
+        };
+        let settings = CollisionFreeSettings::default();
+        let (out, rep) = unbounded(|c| collision_free(&problem, &init, &settings, c));
+        assert!(
+            rep[0].penetration_before > 0.05,
+            "the straight path hits the post: {:?}",
+            rep[0]
+        );
+        assert!(rep[0].collision_free, "{:?}", rep[0]);
+        assert!(rep[0].penetration_after <= 1e-3);
+        // Key poses are untouched.
+        assert_eq!(out.q_at(0), init.q_at(0));
+        assert_eq!(out.q_at(out.len() - 1), init.q_at(init.len() - 1));
+        // Check every output frame independently of the optimiser's own report.
+        let mut data = Data::new(&model);
+        let mut ws = CollisionWorkspace::default();
+        let cost = CollisionCost {
+            model: &model,
+            scene: &scene,
+            pairs: &pairs,
+            margin: 0.0,
+            self_weight: 1.0,
+        };
+        for &t in &sample_times {
+            forward_kinematics(&model, &mut data, &out.eval(t).q);
+            let r = cost.evaluate(&data, &[false, false], &mut ws, None);
+            assert!(
+                r.scene_penetration <= 1e-3,
+                "t = {t}: {}",
+                r.scene_penetration
+            );
+        }
+        #[cfg(feature = "parallel")]
+        {
+            let one = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .unwrap();
+            let (out1, _) =
+                one.install(|| unbounded(|c| collision_free(&problem, &init, &settings, c)));
+            assert_eq!(
+                out1, out,
+                "1 thread and N threads give bitwise the same trajectory"
+            );
+        }
+    }
+}
