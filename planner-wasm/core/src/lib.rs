@@ -8,7 +8,9 @@
 //! per rigid-body algorithm, free functions over model and workspace), `character/` (builders
 //! from URDF, BVH and glTF skins, anthropometry), `io/` (file formats).
 
+pub mod character;
 pub mod error;
+pub mod io;
 pub mod model;
 
 pub use error::{Error, Result};

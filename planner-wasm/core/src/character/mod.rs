@@ -1,0 +1,8 @@
+//! Character builders: a Poise [`crate::Model`] from the Rocketbox URDF, a CMU BVH skeleton or a
+//! glTF skin, with de Leva masses, human joint limits, capsules and end-effectors.
+
+pub mod anthropometry;
+pub mod assemble;
+pub mod humanoid;
+pub mod joint_limits;
+pub mod rocketbox;

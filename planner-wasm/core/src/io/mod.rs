@@ -1,0 +1,4 @@
+//! File formats: URDF in and out, BVH, and the RB-PRM / ITOMP key-pose files.
+
+pub mod rbprm;
+pub mod urdf;
