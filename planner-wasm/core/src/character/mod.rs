@@ -6,3 +6,4 @@ pub mod assemble;
 pub mod humanoid;
 pub mod joint_limits;
 pub mod rocketbox;
+pub mod from_bvh;

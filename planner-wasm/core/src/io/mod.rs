@@ -2,3 +2,4 @@
 
 pub mod rbprm;
 pub mod urdf;
+pub mod bvh;
