@@ -7,3 +7,4 @@ pub mod humanoid;
 pub mod joint_limits;
 pub mod rocketbox;
 pub mod from_bvh;
+pub mod from_gltf;
