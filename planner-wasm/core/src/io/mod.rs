@@ -3,3 +3,4 @@
 pub mod rbprm;
 pub mod urdf;
 pub mod bvh;
+pub mod urdf_export;
