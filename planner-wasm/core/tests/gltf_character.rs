@@ -7,29 +7,56 @@ use poise_core::model::Limb;
 
 fn stature(m: &poise_core::Model) -> f64 {
     let w = forward_kinematics(&m.joints, &[]);
-    let zs: Vec<f64> = m.frames.iter().map(|f| (w[f.joint] * f.placement).translation.z).collect();
+    let zs: Vec<f64> = m
+        .frames
+        .iter()
+        .map(|f| (w[f.joint] * f.placement).translation.z)
+        .collect();
     zs.iter().cloned().fold(f64::MIN, f64::max) - zs.iter().cloned().fold(f64::MAX, f64::min)
 }
 
 #[test]
 fn rigged_figure() {
-    let c = build_from_gltf(include_bytes!("fixtures/RiggedFigure.glb"), "RiggedFigure.glb", &GltfOptions::default()).unwrap();
-    println!("{} DOF, {} | {:?}", c.model.nv(), c.scale_rule, c.model.provenance.notes);
+    let c = build_from_gltf(
+        include_bytes!("fixtures/RiggedFigure.glb"),
+        "RiggedFigure.glb",
+        &GltfOptions::default(),
+    )
+    .unwrap();
+    println!(
+        "{} DOF, {} | {:?}",
+        c.model.nv(),
+        c.scale_rule,
+        c.model.provenance.notes
+    );
     assert_eq!(c.joints.len(), 19);
     assert_eq!(c.scale, 1.0, "{}", c.scale_rule);
     assert!((c.model.total_mass() - 75.0).abs() < 1e-9);
     assert_eq!(c.model.end_effectors.len(), 4);
     // 6 base + 3 x (spine, chest, neck, head, 2 x (upper arm, forearm, hand, thigh, shank, foot, toe))
     assert_eq!(c.model.nv(), 6 + 3 * (4 + 2 * 7));
-    assert!(c.joints.iter().any(|j| j.name == "leg_joint_L_1" && j.segment == Some(Segment::LeftThigh) && j.primary));
+    assert!(c
+        .joints
+        .iter()
+        .any(|j| j.name == "leg_joint_L_1" && j.segment == Some(Segment::LeftThigh) && j.primary));
     let s = stature(&c.model);
     assert!(s > 1.0 && s < 1.6, "{s}");
 }
 
 #[test]
 fn robot_expressive_scaled() {
-    let c = build_from_gltf(include_bytes!("fixtures/RobotExpressive.glb"), "RobotExpressive.glb", &GltfOptions::default()).unwrap();
-    println!("{} DOF, {} | {:?}", c.model.nv(), c.scale_rule, c.model.provenance.notes);
+    let c = build_from_gltf(
+        include_bytes!("fixtures/RobotExpressive.glb"),
+        "RobotExpressive.glb",
+        &GltfOptions::default(),
+    )
+    .unwrap();
+    println!(
+        "{} DOF, {} | {:?}",
+        c.model.nv(),
+        c.scale_rule,
+        c.model.provenance.notes
+    );
     // Its inverse-bind space is not metric (the skeleton is 0.037 units tall there; the scene's
     // node scales make it ~4.5 units): the sanity rule scales it to 1.75 m.
     assert!(c.scale_rule.contains("to 1.75 m"), "{}", c.scale_rule);
@@ -48,10 +75,21 @@ fn robot_expressive_scaled() {
     // Offsets reproduce the bind pose: the head bone is above the hips.
     let head = c.joints.iter().find(|j| j.name == "Head").unwrap();
     let hips = c.joints.iter().find(|j| j.name == "Hips").unwrap();
-    assert!((w[head.joint] * head.offset).translation.z > (w[hips.joint] * hips.offset).translation.z + 0.3);
+    assert!(
+        (w[head.joint] * head.offset).translation.z
+            > (w[hips.joint] * hips.offset).translation.z + 0.3
+    );
     assert!(c.model.end_effector(Limb::RightHand).is_some());
     // Given height wins over the rule.
-    let c2 = build_from_gltf(include_bytes!("fixtures/RobotExpressive.glb"), "RobotExpressive.glb", &GltfOptions { height: Some(1.5), ..Default::default() }).unwrap();
+    let c2 = build_from_gltf(
+        include_bytes!("fixtures/RobotExpressive.glb"),
+        "RobotExpressive.glb",
+        &GltfOptions {
+            height: Some(1.5),
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert!((c2.scale / c.scale - 1.5 / 1.75).abs() < 1e-9);
 }
 

@@ -3,7 +3,9 @@
 use glam::DVec3;
 use poise_core::character::anthropometry::{mass_fraction, SegmentKind, Sex};
 use poise_core::character::assemble::forward_kinematics;
-use poise_core::character::rocketbox::{build_rocketbox, pose_to_q, rocketbox_column_map, RocketboxOptions, ROCKETBOX_POSE_COLUMNS};
+use poise_core::character::rocketbox::{
+    build_rocketbox, pose_to_q, rocketbox_column_map, RocketboxOptions, ROCKETBOX_POSE_COLUMNS,
+};
 use poise_core::io::rbprm::parse_pose_file;
 use poise_core::model::Limb;
 
@@ -13,7 +15,15 @@ const URDF: &str = include_str!("fixtures/rocketbox_male.urdf");
 fn builds_42_and_40_dof() {
     let m = build_rocketbox(URDF, "rocketbox_male.urdf", &RocketboxOptions::default()).unwrap();
     assert_eq!(m.nv(), 42);
-    let m40 = build_rocketbox(URDF, "rocketbox_male.urdf", &RocketboxOptions { keep_specula: false, ..Default::default() }).unwrap();
+    let m40 = build_rocketbox(
+        URDF,
+        "rocketbox_male.urdf",
+        &RocketboxOptions {
+            keep_specula: false,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert_eq!(m40.nv(), 40);
     assert!(m40.joint_index("upper_left_specula_joint").is_none());
     for (i, j) in m.joints.iter().enumerate() {
@@ -21,18 +31,33 @@ fn builds_42_and_40_dof() {
             assert!(p < i);
         }
     }
-    assert_eq!(m.joints[0].placement.translation, DVec3::new(0.0, 0.0, 1.21));
+    assert_eq!(
+        m.joints[0].placement.translation,
+        DVec3::new(0.0, 0.0, 1.21)
+    );
     assert!((m.total_mass() - 75.0).abs() < 1e-9);
     // Thigh mass is de Leva's fraction; the femur body is upper_left_leg_x_joint.
     let th = m.joint_index("upper_left_leg_x_joint").unwrap();
-    assert!((m.joints[th].body.mass - 75.0 * mass_fraction(SegmentKind::Thigh, Sex::Male)).abs() < 1e-12);
+    assert!(
+        (m.joints[th].body.mass - 75.0 * mass_fraction(SegmentKind::Thigh, Sex::Male)).abs()
+            < 1e-12
+    );
     // Intermediate Euler-chain joints are massless.
-    assert_eq!(m.joints[m.joint_index("upper_left_leg_z_joint").unwrap()].body.mass, 0.0);
+    assert_eq!(
+        m.joints[m.joint_index("upper_left_leg_z_joint").unwrap()]
+            .body
+            .mass,
+        0.0
+    );
     // Contact points: the sole corners at z = 0 in the world at q = 0, as the notes measured.
     let w = forward_kinematics(&m.joints, &[]);
     let lf = m.end_effector(Limb::LeftFoot).unwrap();
     let f = &m.frames[lf.frame];
-    let cps: Vec<DVec3> = lf.contact_points.iter().map(|p| (w[f.joint] * f.placement).transform_point3(*p)).collect();
+    let cps: Vec<DVec3> = lf
+        .contact_points
+        .iter()
+        .map(|p| (w[f.joint] * f.placement).transform_point3(*p))
+        .collect();
     for p in &cps {
         assert!(p.z.abs() < 1e-12, "{p}");
     }
@@ -50,7 +75,10 @@ fn builds_42_and_40_dof() {
     assert!(!m.joints[3].actuated && m.joints[6].actuated);
     // Capsules and exclusions.
     assert!(m.capsules.len() >= 14);
-    assert!(m.self_collision_exclusions.iter().all(|(a, b)| a < b && *b < m.capsules.len()));
+    assert!(m
+        .self_collision_exclusions
+        .iter()
+        .all(|(a, b)| a < b && *b < m.capsules.len()));
 }
 
 #[test]
@@ -58,22 +86,40 @@ fn centre_of_mass_by_hand() {
     // CoM at q = 0 against a hand computation from the de Leva table and the URDF landmarks.
     let m = build_rocketbox(URDF, "rocketbox_male.urdf", &RocketboxOptions::default()).unwrap();
     let w = forward_kinematics(&m.joints, &[]);
-    let com: DVec3 = m.joints.iter().enumerate().map(|(i, j)| w[i].transform_point3(j.body.com) * j.body.mass).sum::<DVec3>() / m.total_mass();
+    let com: DVec3 = m
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| w[i].transform_point3(j.body.com) * j.body.mass)
+        .sum::<DVec3>()
+        / m.total_mass();
     // Hand computation of the vertical CoM: each segment's CoM at origin + c (other - origin).
     let f = |k| mass_fraction(k, Sex::Male);
-    let z = |a: f64, b: f64, k: SegmentKind| (a + poise_core::character::anthropometry::de_leva(k, Sex::Male).com * (b - a)) * f(k);
+    let z = |a: f64, b: f64, k: SegmentKind| {
+        (a + poise_core::character::anthropometry::de_leva(k, Sex::Male).com * (b - a)) * f(k)
+    };
     let (hip, knee, ankle) = (1.07, 0.59, 0.12);
     let (cerv, vertex) = (2.04, 2.29);
     let midh = hip;
-    let (xyph, omph) = poise_core::character::anthropometry::trunk_split(DVec3::Z * cerv, DVec3::Z * midh, Sex::Male);
+    let (xyph, omph) = poise_core::character::anthropometry::trunk_split(
+        DVec3::Z * cerv,
+        DVec3::Z * midh,
+        Sex::Male,
+    );
     let (sh, el, wr) = (1.89, 1.55, 1.23);
     let hand_end = wr - 0.5 * (0.08 + 0.14);
     let mut zc = z(vertex, cerv, SegmentKind::HeadNeck)
         + z(cerv, xyph.z, SegmentKind::UpperTrunk)
         + z(xyph.z, omph.z, SegmentKind::MiddleTrunk)
         + z(omph.z, midh, SegmentKind::LowerTrunk);
-    zc += 2.0 * (z(hip, knee, SegmentKind::Thigh) + z(knee, ankle, SegmentKind::Shank) + z(0.0, 0.0, SegmentKind::Foot));
-    zc += 2.0 * (z(sh, el, SegmentKind::UpperArm) + z(el, wr, SegmentKind::Forearm) + z(wr, hand_end, SegmentKind::Hand));
+    zc += 2.0
+        * (z(hip, knee, SegmentKind::Thigh)
+            + z(knee, ankle, SegmentKind::Shank)
+            + z(0.0, 0.0, SegmentKind::Foot));
+    zc += 2.0
+        * (z(sh, el, SegmentKind::UpperArm)
+            + z(el, wr, SegmentKind::Forearm)
+            + z(wr, hand_end, SegmentKind::Hand));
     assert!((com.z - zc).abs() < 1e-9, "{} vs {}", com.z, zc);
     assert!(com.x.abs() < 1e-9, "symmetric: {}", com.x);
 }
@@ -109,11 +155,17 @@ fn real_poses_against_rom() {
         }
         let n: usize = counts.iter().sum();
         outside_total += n;
-        report += &format!("{file}: {} poses, {n} joint values outside ROM\n", p.poses.len());
+        report += &format!(
+            "{file}: {} poses, {n} joint values outside ROM\n",
+            p.poses.len()
+        );
         for (j, c) in counts.iter().enumerate() {
             if *c > 0 {
                 let l = m.joints[j].limits;
-                report += &format!("  {:28} {:2} (limits [{:.2}, {:.2}])\n", m.joints[j].name, c, l.lower, l.upper);
+                report += &format!(
+                    "  {:28} {:2} (limits [{:.2}, {:.2}])\n",
+                    m.joints[j].name, c, l.lower, l.upper
+                );
             }
         }
         if file == "truck.prm" {
@@ -141,10 +193,15 @@ fn root_rotation_convention() {
     v[5] = 0.1; // x
     let q = pose_to_q(&m, &v, "t", 0).unwrap();
     let w = forward_kinematics(&m.joints, &q);
-    let r = glam::DQuat::from_rotation_z(0.3) * glam::DQuat::from_rotation_y(0.1) * glam::DQuat::from_rotation_x(0.2);
+    let r = glam::DQuat::from_rotation_z(0.3)
+        * glam::DQuat::from_rotation_y(0.1)
+        * glam::DQuat::from_rotation_x(0.2);
     let got = glam::DQuat::from_mat3(&w[5].matrix3);
     assert!(got.dot(r).abs() > 1.0 - 1e-12);
     assert!((w[5].translation - DVec3::new(0.0, 0.0, 1.5)).length() < 1e-12);
     v[20] = 0.5; // left_hand_endeffector_joint: a frame now
-    assert!(pose_to_q(&m, &v, "t", 3).unwrap_err().message.contains("left_hand_endeffector_joint"));
+    assert!(pose_to_q(&m, &v, "t", 3)
+        .unwrap_err()
+        .message
+        .contains("left_hand_endeffector_joint"));
 }

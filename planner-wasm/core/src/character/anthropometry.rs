@@ -153,7 +153,10 @@ pub fn de_leva(kind: SegmentKind, sex: Sex) -> SegmentParameters {
 
 /// Sum of the raw mass fractions over the whole body (≈ 1.0000 male, 0.9999 female).
 pub fn table_mass_sum(sex: Sex) -> f64 {
-    SegmentKind::ALL.iter().map(|&k| de_leva(k, sex).mass * k.count() as f64).sum()
+    SegmentKind::ALL
+        .iter()
+        .map(|&k| de_leva(k, sex).mass * k.count() as f64)
+        .sum()
 }
 
 /// Mass fraction of one segment, renormalised so all 14 segments sum to exactly 1.
@@ -204,7 +207,11 @@ pub fn segment_inertia(
     let len = d.length();
     let com = origin + d * p.com;
     if len < 1e-12 {
-        return Inertia { mass, com, inertia: DMat3::ZERO };
+        return Inertia {
+            mass,
+            com,
+            inertia: DMat3::ZERO,
+        };
     }
     let long = d / len;
     let mut lat = long.cross(forward);
@@ -227,16 +234,16 @@ pub fn segment_inertia(
 /// Capsule radius of a segment as a fraction of stature (see the module docs for the rule).
 pub fn capsule_radius_fraction(kind: SegmentKind) -> f64 {
     match kind {
-        SegmentKind::HeadNeck => 0.050,    // head breadth 155 mm / 2 ≈ 78 mm (neck is thinner)
-        SegmentKind::UpperTrunk => 0.068,  // chest depth 255 mm / 2
+        SegmentKind::HeadNeck => 0.050, // head breadth 155 mm / 2 ≈ 78 mm (neck is thinner)
+        SegmentKind::UpperTrunk => 0.068, // chest depth 255 mm / 2
         SegmentKind::MiddleTrunk => 0.064, // waist depth 235 mm / 2
-        SegmentKind::LowerTrunk => 0.062,  // buttock depth 255 mm / 2, inscribed
-        SegmentKind::UpperArm => 0.027,    // (biceps 330 + elbow 270) / 2 / 2π ≈ 48 mm
-        SegmentKind::Forearm => 0.021,     // (forearm 295 + wrist 175) / 2 / 2π ≈ 37 mm
-        SegmentKind::Hand => 0.019,        // hand breadth 90 mm / 2 ≈ 45 mm, thinner palm
-        SegmentKind::Thigh => 0.045,       // (thigh 622 + knee 390) / 2 / 2π ≈ 80 mm
-        SegmentKind::Shank => 0.028,       // (calf 390 + ankle 235) / 2 / 2π ≈ 50 mm
-        SegmentKind::Foot => 0.020,        // foot breadth 100 mm / 2 ≈ 50 mm, thinner foot
+        SegmentKind::LowerTrunk => 0.062, // buttock depth 255 mm / 2, inscribed
+        SegmentKind::UpperArm => 0.027, // (biceps 330 + elbow 270) / 2 / 2π ≈ 48 mm
+        SegmentKind::Forearm => 0.021,  // (forearm 295 + wrist 175) / 2 / 2π ≈ 37 mm
+        SegmentKind::Hand => 0.019,     // hand breadth 90 mm / 2 ≈ 45 mm, thinner palm
+        SegmentKind::Thigh => 0.045,    // (thigh 622 + knee 390) / 2 / 2π ≈ 80 mm
+        SegmentKind::Shank => 0.028,    // (calf 390 + ankle 235) / 2 / 2π ≈ 50 mm
+        SegmentKind::Foot => 0.020,     // foot breadth 100 mm / 2 ≈ 50 mm, thinner foot
     }
 }
 
@@ -253,7 +260,10 @@ mod tests {
     fn table_sums_to_one() {
         assert!((table_mass_sum(Sex::Male) - 1.0).abs() < 2e-4);
         assert!((table_mass_sum(Sex::Female) - 1.0).abs() < 2e-4);
-        let total: f64 = SegmentKind::ALL.iter().map(|&k| mass_fraction(k, Sex::Male) * k.count() as f64).sum();
+        let total: f64 = SegmentKind::ALL
+            .iter()
+            .map(|&k| mass_fraction(k, Sex::Male) * k.count() as f64)
+            .sum();
         assert!((total - 1.0).abs() < 1e-12);
         // Trunk parts add up to de Leva's whole trunk (43.46 % male, 42.57 % female).
         for (sex, trunk) in [(Sex::Male, 0.4346), (Sex::Female, 0.4257)] {
@@ -267,7 +277,14 @@ mod tests {
     #[test]
     fn thigh_inertia_by_hand() {
         // 75 kg male thigh of 0.42 m along -z, forward +y.
-        let i = segment_inertia(SegmentKind::Thigh, Sex::Male, 75.0, DVec3::ZERO, DVec3::new(0.0, 0.0, -0.42), DVec3::Y);
+        let i = segment_inertia(
+            SegmentKind::Thigh,
+            Sex::Male,
+            75.0,
+            DVec3::ZERO,
+            DVec3::new(0.0, 0.0, -0.42),
+            DVec3::Y,
+        );
         let m = 75.0 * 0.1416 / table_mass_sum(Sex::Male);
         assert!((i.mass - m).abs() < 1e-12);
         assert!((i.com.z + 0.42 * 0.4095).abs() < 1e-12);

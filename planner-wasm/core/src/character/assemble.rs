@@ -5,8 +5,12 @@ use glam::{DAffine3, DMat3, DQuat, DVec3};
 
 use super::anthropometry::{capsule_radius, segment_inertia, trunk_split, SegmentKind, Sex};
 use super::humanoid::{Segment, Side};
-use super::joint_limits::{classify_axis, effort_per_kg, position_limits, shoulder_bind_abduction, velocity_limit, Motion};
-use crate::model::{Capsule, EndEffector, Frame, Inertia, Joint, JointKind, JointLimits, Limb, Model};
+use super::joint_limits::{
+    classify_axis, effort_per_kg, position_limits, shoulder_bind_abduction, velocity_limit, Motion,
+};
+use crate::model::{
+    Capsule, EndEffector, Frame, Inertia, Joint, JointKind, JointLimits, Limb, Model,
+};
 
 /// World poses of all joint frames at configuration `q` (length = number of joints; missing
 /// entries are taken as 0). A joint's frame is `parent · placement · motion(q)`.
@@ -18,7 +22,10 @@ pub fn forward_kinematics(joints: &[Joint], q: &[f64]) -> Vec<DAffine3> {
             JointKind::Revolute => DAffine3::from_quat(DQuat::from_axis_angle(j.axis, qi)),
             JointKind::Prismatic => DAffine3::from_translation(j.axis * qi),
         };
-        let parent = j.parent.and_then(|p| out.get(p).copied()).unwrap_or(DAffine3::IDENTITY);
+        let parent = j
+            .parent
+            .and_then(|p| out.get(p).copied())
+            .unwrap_or(DAffine3::IDENTITY);
         out.push(parent * j.placement * motion);
     }
     out
@@ -69,7 +76,13 @@ impl Landmarks {
     fn finite(&self) -> bool {
         let mut pts = vec![self.cerv, self.vertex];
         for s in 0..2 {
-            pts.extend([self.hip[s], self.knee[s], self.ankle[s], self.heel[s], self.toe_tip[s]]);
+            pts.extend([
+                self.hip[s],
+                self.knee[s],
+                self.ankle[s],
+                self.heel[s],
+                self.toe_tip[s],
+            ]);
             if let Some(a) = &self.arm {
                 pts.extend(a[s]);
             }
@@ -89,7 +102,10 @@ pub struct BodyOptions {
 
 impl Default for BodyOptions {
     fn default() -> Self {
-        BodyOptions { body_mass: 75.0, sex: Sex::Male }
+        BodyOptions {
+            body_mass: 75.0,
+            sex: Sex::Male,
+        }
     }
 }
 
@@ -104,9 +120,23 @@ fn first_body(labels: &[Option<Segment>], prefs: &[Segment]) -> Option<usize> {
 
 fn side_segments(side: usize) -> [Segment; 6] {
     if side == 0 {
-        [Segment::LeftUpperArm, Segment::LeftForearm, Segment::LeftHand, Segment::LeftThigh, Segment::LeftShank, Segment::LeftFoot]
+        [
+            Segment::LeftUpperArm,
+            Segment::LeftForearm,
+            Segment::LeftHand,
+            Segment::LeftThigh,
+            Segment::LeftShank,
+            Segment::LeftFoot,
+        ]
     } else {
-        [Segment::RightUpperArm, Segment::RightForearm, Segment::RightHand, Segment::RightThigh, Segment::RightShank, Segment::RightFoot]
+        [
+            Segment::RightUpperArm,
+            Segment::RightForearm,
+            Segment::RightHand,
+            Segment::RightThigh,
+            Segment::RightShank,
+            Segment::RightFoot,
+        ]
     }
 }
 
@@ -130,28 +160,89 @@ fn pieces(labels: &[Option<Segment>], lm: &Landmarks, sex: Sex) -> Vec<Piece> {
     let chest = first_body(labels, &[Segment::Chest, Segment::Spine]).unwrap_or(pelvis);
     let head = first_body(labels, &[Segment::Head, Segment::Neck]).unwrap_or(chest);
     let f = lm.forward;
-    v.push(Piece { kind: SegmentKind::HeadNeck, seg: Segment::Head, joint: head, origin: lm.vertex, other: lm.cerv, forward: f, name: "head".into() });
-    v.push(Piece { kind: SegmentKind::UpperTrunk, seg: Segment::Chest, joint: chest, origin: lm.cerv, other: xyph, forward: f, name: "upper_trunk".into() });
-    v.push(Piece { kind: SegmentKind::MiddleTrunk, seg: Segment::Spine, joint: spine, origin: xyph, other: omph, forward: f, name: "middle_trunk".into() });
-    v.push(Piece { kind: SegmentKind::LowerTrunk, seg: Segment::Pelvis, joint: pelvis, origin: omph, other: lm.midh(), forward: f, name: "lower_trunk".into() });
+    v.push(Piece {
+        kind: SegmentKind::HeadNeck,
+        seg: Segment::Head,
+        joint: head,
+        origin: lm.vertex,
+        other: lm.cerv,
+        forward: f,
+        name: "head".into(),
+    });
+    v.push(Piece {
+        kind: SegmentKind::UpperTrunk,
+        seg: Segment::Chest,
+        joint: chest,
+        origin: lm.cerv,
+        other: xyph,
+        forward: f,
+        name: "upper_trunk".into(),
+    });
+    v.push(Piece {
+        kind: SegmentKind::MiddleTrunk,
+        seg: Segment::Spine,
+        joint: spine,
+        origin: xyph,
+        other: omph,
+        forward: f,
+        name: "middle_trunk".into(),
+    });
+    v.push(Piece {
+        kind: SegmentKind::LowerTrunk,
+        seg: Segment::Pelvis,
+        joint: pelvis,
+        origin: omph,
+        other: lm.midh(),
+        forward: f,
+        name: "lower_trunk".into(),
+    });
     for s in 0..2 {
         let [ua, fa, ha, th, sh, ft] = side_segments(s);
         let chest_or = |segs: &[Segment]| first_body(labels, segs).unwrap_or(chest);
-        let leg_pts = [(th, lm.hip[s], lm.knee[s]), (sh, lm.knee[s], lm.ankle[s]), (ft, lm.heel[s], lm.toe_tip[s])];
+        let leg_pts = [
+            (th, lm.hip[s], lm.knee[s]),
+            (sh, lm.knee[s], lm.ankle[s]),
+            (ft, lm.heel[s], lm.toe_tip[s]),
+        ];
         for (seg, a, b) in leg_pts {
             let joint = first_body(labels, &[seg, Segment::Pelvis]).unwrap_or(pelvis);
             let fw = if seg == ft { lm.up } else { f };
-            v.push(Piece { kind: seg.limb_kind().unwrap_or(SegmentKind::Foot), seg, joint, origin: a, other: b, forward: fw, name: seg.name().into() });
+            v.push(Piece {
+                kind: seg.limb_kind().unwrap_or(SegmentKind::Foot),
+                seg,
+                joint,
+                origin: a,
+                other: b,
+                forward: fw,
+                name: seg.name().into(),
+            });
         }
         // Arms: a rig without arms still gets their mass (on the chest), so the total is exact.
         let arm = lm.arm.map(|a| a[s]).unwrap_or_else(|| {
             let sh = lm.cerv + lm.right * if s == 0 { -0.1 } else { 0.1 } * lm.stature();
-            [sh, sh - lm.up * 0.17 * lm.stature(), sh - lm.up * 0.32 * lm.stature(), sh - lm.up * 0.37 * lm.stature()]
+            [
+                sh,
+                sh - lm.up * 0.17 * lm.stature(),
+                sh - lm.up * 0.32 * lm.stature(),
+                sh - lm.up * 0.37 * lm.stature(),
+            ]
         });
-        let arm_pts = [(ua, arm[0], arm[1], vec![ua]), (fa, arm[1], arm[2], vec![fa, ua]), (ha, arm[2], arm[3], vec![ha, fa, ua])];
+        let arm_pts = [
+            (ua, arm[0], arm[1], vec![ua]),
+            (fa, arm[1], arm[2], vec![fa, ua]),
+            (ha, arm[2], arm[3], vec![ha, fa, ua]),
+        ];
         for (seg, a, b, prefs) in arm_pts {
             let joint = chest_or(&prefs);
-            v.push(Piece { kind: seg.limb_kind().unwrap_or(SegmentKind::Hand), seg, joint, origin: a, other: b, forward: f, name: seg.name().into() });
+            v.push(Piece {
+                kind: seg.limb_kind().unwrap_or(SegmentKind::Hand),
+                seg,
+                joint,
+                origin: a,
+                other: b,
+                forward: f,
+                name: seg.name().into(),
+            });
         }
     }
     v
@@ -161,12 +252,20 @@ fn pieces(labels: &[Option<Segment>], lm: &Landmarks, sex: Sex) -> Vec<Piece> {
 /// and self-collision exclusions. `labels[j]` is the segment of joint `j` (`Pelvis` for the six
 /// floating-base joints). Appends notes to the provenance. Returns an error message when the
 /// landmarks are not finite.
-pub fn dress(model: &mut Model, labels: &[Option<Segment>], lm: &Landmarks, opts: &BodyOptions) -> Result<(), String> {
+pub fn dress(
+    model: &mut Model,
+    labels: &[Option<Segment>],
+    lm: &Landmarks,
+    opts: &BodyOptions,
+) -> Result<(), String> {
     if !lm.finite() {
         return Err("skeleton geometry is not finite".into());
     }
     if !(opts.body_mass.is_finite() && opts.body_mass > 0.0) {
-        return Err(format!("body mass must be a finite number > 0, found {}", opts.body_mass));
+        return Err(format!(
+            "body mass must be a finite number > 0, found {}",
+            opts.body_mass
+        ));
     }
     let world = forward_kinematics(&model.joints, &[]);
     let inv: Vec<DAffine3> = world.iter().map(|w| w.inverse()).collect();
@@ -178,13 +277,27 @@ pub fn dress(model: &mut Model, labels: &[Option<Segment>], lm: &Landmarks, opts
     let mut capsules = Vec::new();
     let mut caps_seg = Vec::new();
     for p in &ps {
-        let w = segment_inertia(p.kind, opts.sex, opts.body_mass, p.origin, p.other, p.forward);
+        let w = segment_inertia(
+            p.kind,
+            opts.sex,
+            opts.body_mass,
+            p.origin,
+            p.other,
+            p.forward,
+        );
         let local = w.transformed(&inv[p.joint]);
         let b = &mut model.joints[p.joint].body;
         *b = b.add(&local);
         // Capsule only where the segment really is in the rig (arm pieces of an armless rig lie
         // on the chest and get none).
-        let present = labels.contains(&Some(p.seg)) || matches!(p.kind, SegmentKind::UpperTrunk | SegmentKind::MiddleTrunk | SegmentKind::LowerTrunk | SegmentKind::HeadNeck);
+        let present = labels.contains(&Some(p.seg))
+            || matches!(
+                p.kind,
+                SegmentKind::UpperTrunk
+                    | SegmentKind::MiddleTrunk
+                    | SegmentKind::LowerTrunk
+                    | SegmentKind::HeadNeck
+            );
         if !present {
             continue;
         }
@@ -205,7 +318,13 @@ pub fn dress(model: &mut Model, labels: &[Option<Segment>], lm: &Landmarks, opts
             }
             _ => {}
         }
-        capsules.push(Capsule { name: p.name.clone(), joint: p.joint, a: inv[p.joint].transform_point3(a), b: inv[p.joint].transform_point3(b), radius: r });
+        capsules.push(Capsule {
+            name: p.name.clone(),
+            joint: p.joint,
+            a: inv[p.joint].transform_point3(a),
+            b: inv[p.joint].transform_point3(b),
+            radius: r,
+        });
         caps_seg.push(p.seg);
     }
     // Exclusions: same body, adjacent segments, and pairs already touching at q = 0.
@@ -227,9 +346,16 @@ pub fn dress(model: &mut Model, labels: &[Option<Segment>], lm: &Landmarks, opts
                     p = s.parent();
                 }
             }
-            let (a1, b1) = (world[capsules[i].joint].transform_point3(capsules[i].a), world[capsules[i].joint].transform_point3(capsules[i].b));
-            let (a2, b2) = (world[capsules[k].joint].transform_point3(capsules[k].a), world[capsules[k].joint].transform_point3(capsules[k].b));
-            let overlap = segment_distance(a1, b1, a2, b2) < capsules[i].radius + capsules[k].radius;
+            let (a1, b1) = (
+                world[capsules[i].joint].transform_point3(capsules[i].a),
+                world[capsules[i].joint].transform_point3(capsules[i].b),
+            );
+            let (a2, b2) = (
+                world[capsules[k].joint].transform_point3(capsules[k].a),
+                world[capsules[k].joint].transform_point3(capsules[k].b),
+            );
+            let overlap =
+                segment_distance(a1, b1, a2, b2) < capsules[i].radius + capsules[k].radius;
             if adjacent || overlap {
                 excl.push((i, k));
                 if overlap && !adjacent {
@@ -245,11 +371,22 @@ pub fn dress(model: &mut Model, labels: &[Option<Segment>], lm: &Landmarks, opts
         let d = match s {
             Segment::LeftThigh | Segment::RightThigh => lm.knee[side] - lm.hip[side],
             Segment::LeftShank | Segment::RightShank => lm.ankle[side] - lm.knee[side],
-            Segment::LeftFoot | Segment::RightFoot | Segment::LeftToe | Segment::RightToe => lm.toe_tip[side] - lm.heel[side],
-            Segment::LeftClavicle | Segment::RightClavicle => lm.right * if side == 0 { -1.0 } else { 1.0 },
-            Segment::LeftUpperArm | Segment::RightUpperArm => arm.map(|a| a[1] - a[0]).unwrap_or(-lm.up),
-            Segment::LeftForearm | Segment::RightForearm => arm.map(|a| a[2] - a[1]).unwrap_or(-lm.up),
-            Segment::LeftHand | Segment::RightHand | Segment::LeftFingers | Segment::RightFingers => arm.map(|a| a[3] - a[2]).unwrap_or(-lm.up),
+            Segment::LeftFoot | Segment::RightFoot | Segment::LeftToe | Segment::RightToe => {
+                lm.toe_tip[side] - lm.heel[side]
+            }
+            Segment::LeftClavicle | Segment::RightClavicle => {
+                lm.right * if side == 0 { -1.0 } else { 1.0 }
+            }
+            Segment::LeftUpperArm | Segment::RightUpperArm => {
+                arm.map(|a| a[1] - a[0]).unwrap_or(-lm.up)
+            }
+            Segment::LeftForearm | Segment::RightForearm => {
+                arm.map(|a| a[2] - a[1]).unwrap_or(-lm.up)
+            }
+            Segment::LeftHand
+            | Segment::RightHand
+            | Segment::LeftFingers
+            | Segment::RightFingers => arm.map(|a| a[3] - a[2]).unwrap_or(-lm.up),
             _ => lm.up,
         };
         d.normalize_or(lm.up)
@@ -264,7 +401,10 @@ pub fn dress(model: &mut Model, labels: &[Option<Segment>], lm: &Landmarks, opts
                 return None;
             }
             let axis = world[j].matrix3 * joint.axis;
-            Some((s, classify_axis(s, axis, long_of(s), lm.right, lm.forward, lm.up)))
+            Some((
+                s,
+                classify_axis(s, axis, long_of(s), lm.right, lm.forward, lm.up),
+            ))
         })
         .collect();
     let group = |s: Segment| match s {
@@ -281,13 +421,28 @@ pub fn dress(model: &mut Model, labels: &[Option<Segment>], lm: &Landmarks, opts
             }
             continue;
         };
-        let share = if group(s) == 0 { 1 } else { classes.iter().flatten().filter(|(s2, c2)| group(*s2) == group(s) && c2.motion == c.motion).count() };
+        let share = if group(s) == 0 {
+            1
+        } else {
+            classes
+                .iter()
+                .flatten()
+                .filter(|(s2, c2)| group(*s2) == group(s) && c2.motion == c.motion)
+                .count()
+        };
         let offset = match (s, c.motion) {
-            (Segment::LeftUpperArm | Segment::RightUpperArm, Motion::Lateral) => shoulder_bind_abduction(long_of(s), lm.right, lm.up, s.side()),
+            (Segment::LeftUpperArm | Segment::RightUpperArm, Motion::Lateral) => {
+                shoulder_bind_abduction(long_of(s), lm.right, lm.up, s.side())
+            }
             _ => 0.0,
         };
         let (lower, upper) = position_limits(s, c, share, offset);
-        joint.limits = JointLimits { lower, upper, velocity: velocity_limit(s), effort: effort_per_kg(s, c.motion) * opts.body_mass };
+        joint.limits = JointLimits {
+            lower,
+            upper,
+            velocity: velocity_limit(s),
+            effort: effort_per_kg(s, c.motion) * opts.body_mass,
+        };
         joint.actuated = true;
     }
     model.capsules = capsules;
@@ -301,7 +456,10 @@ pub fn dress(model: &mut Model, labels: &[Option<Segment>], lm: &Landmarks, opts
         model.self_collision_exclusions.len()
     ));
     if !touching.is_empty() {
-        model.provenance.notes.push(format!("capsule pairs touching at q = 0, excluded: {}", touching.join(", ")));
+        model.provenance.notes.push(format!(
+            "capsule pairs touching at q = 0, excluded: {}",
+            touching.join(", ")
+        ));
     }
     Ok(())
 }
@@ -327,7 +485,11 @@ pub fn segment_distance(a1: DVec3, b1: DVec3, a2: DVec3, b2: DVec3) -> f64 {
         } else {
             let b = d1.dot(d2);
             let den = a * e - b * b;
-            let mut s0 = if den > 1e-18 { ((b * f - c * e) / den).clamp(0.0, 1.0) } else { 0.0 };
+            let mut s0 = if den > 1e-18 {
+                ((b * f - c * e) / den).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             let mut t0 = (b * s0 + f) / e;
             if t0 < 0.0 {
                 t0 = 0.0;
@@ -346,7 +508,13 @@ pub fn segment_distance(a1: DVec3, b1: DVec3, a2: DVec3, b2: DVec3) -> f64 {
 /// Joints from the root to `joint` (inclusive), root first, leaving out the floating base (the
 /// joints listed in `model.root`).
 pub fn chain_to(model: &Model, joint: usize) -> Vec<usize> {
-    let base: Vec<usize> = model.root.translation.iter().chain(model.root.rotation.iter()).copied().collect();
+    let base: Vec<usize> = model
+        .root
+        .translation
+        .iter()
+        .chain(model.root.rotation.iter())
+        .copied()
+        .collect();
     let mut v = Vec::new();
     let mut j = Some(joint);
     while let Some(i) = j {
@@ -365,7 +533,18 @@ pub fn chain_to(model: &Model, joint: usize) -> Vec<usize> {
 /// (into the limb); the four contact points are (±w/2, y_front) and (±w/2, -y_back) in the order
 /// (+x, front), (-x, front), (-x, back), (+x, back), as in the Rocketbox URDF.
 #[allow(clippy::too_many_arguments)]
-pub fn add_patch(model: &mut Model, name: &str, limb: Limb, joint: usize, center: DVec3, along: DVec3, normal: DVec3, front: f64, back: f64, width: f64) {
+pub fn add_patch(
+    model: &mut Model,
+    name: &str,
+    limb: Limb,
+    joint: usize,
+    center: DVec3,
+    along: DVec3,
+    normal: DVec3,
+    front: f64,
+    back: f64,
+    width: f64,
+) {
     let world = forward_kinematics(&model.joints, &[]);
     let z = (-normal).normalize();
     let y = (along - z * along.dot(z)).normalize();
@@ -373,14 +552,34 @@ pub fn add_patch(model: &mut Model, name: &str, limb: Limb, joint: usize, center
     let patch_world = DAffine3::from_mat3_translation(DMat3::from_cols(x, y, z), center);
     let placement = world[joint].inverse() * patch_world;
     let h = width * 0.5;
-    let pts = vec![DVec3::new(h, front, 0.0), DVec3::new(-h, front, 0.0), DVec3::new(-h, -back, 0.0), DVec3::new(h, -back, 0.0)];
+    let pts = vec![
+        DVec3::new(h, front, 0.0),
+        DVec3::new(-h, front, 0.0),
+        DVec3::new(-h, -back, 0.0),
+        DVec3::new(h, -back, 0.0),
+    ];
     for (k, p) in pts.iter().enumerate() {
-        model.frames.push(Frame { name: format!("{name}_cp_{}", k + 1), joint, placement: placement * DAffine3::from_translation(*p) });
+        model.frames.push(Frame {
+            name: format!("{name}_cp_{}", k + 1),
+            joint,
+            placement: placement * DAffine3::from_translation(*p),
+        });
     }
-    model.frames.push(Frame { name: format!("{name}_patch"), joint, placement });
+    model.frames.push(Frame {
+        name: format!("{name}_patch"),
+        joint,
+        placement,
+    });
     let frame = model.frames.len() - 1;
     let chain = chain_to(model, joint);
-    model.end_effectors.push(EndEffector { name: name.to_string(), limb, frame, contact_points: pts, normal: DVec3::new(0.0, 0.0, -1.0), chain });
+    model.end_effectors.push(EndEffector {
+        name: name.to_string(),
+        limb,
+        frame,
+        contact_points: pts,
+        normal: DVec3::new(0.0, 0.0, -1.0),
+        chain,
+    });
 }
 
 /// Adds sole and palm patches from landmarks: feet on the foot bodies, hands on the hand bodies
@@ -402,8 +601,23 @@ pub fn add_limb_patches(model: &mut Model, labels: &[Option<Segment>], lm: &Land
             let center = heel + along * (a - heel).dot(along);
             let front = (toe - center).dot(along);
             let back = (center - heel).dot(along);
-            let (name, limb) = if s == 0 { ("left_foot", Limb::LeftFoot) } else { ("right_foot", Limb::RightFoot) };
-            add_patch(model, name, limb, j, center, along, -lm.up, front, back, 0.38 * len);
+            let (name, limb) = if s == 0 {
+                ("left_foot", Limb::LeftFoot)
+            } else {
+                ("right_foot", Limb::RightFoot)
+            };
+            add_patch(
+                model,
+                name,
+                limb,
+                j,
+                center,
+                along,
+                -lm.up,
+                front,
+                back,
+                0.38 * len,
+            );
         }
         if let (Some(j), Some(arm)) = (body_of(labels, ha), lm.arm) {
             let [_, _, wrist, end] = arm[s];
@@ -418,8 +632,23 @@ pub fn add_limb_patches(model: &mut Model, labels: &[Option<Segment>], lm: &Land
             let n = n.normalize();
             let r = capsule_radius(SegmentKind::Hand, lm.stature());
             let center = wrist.lerp(end, 0.5) + n * r;
-            let (name, limb) = if s == 0 { ("left_hand", Limb::LeftHand) } else { ("right_hand", Limb::RightHand) };
-            add_patch(model, name, limb, j, center, along, n, len * 0.5, len * 0.5, 0.45 * len);
+            let (name, limb) = if s == 0 {
+                ("left_hand", Limb::LeftHand)
+            } else {
+                ("right_hand", Limb::RightHand)
+            };
+            add_patch(
+                model,
+                name,
+                limb,
+                j,
+                center,
+                along,
+                n,
+                len * 0.5,
+                len * 0.5,
+                0.45 * len,
+            );
         }
     }
 }
@@ -440,7 +669,10 @@ pub fn check_model(model: &Model) -> Result<(), String> {
             return Err(format!("joint '{}' placement is not finite", j.name));
         }
         if !(j.body.mass >= 0.0 && j.body.mass.is_finite()) {
-            return Err(format!("joint '{}' mass is not a finite number >= 0", j.name));
+            return Err(format!(
+                "joint '{}' mass is not a finite number >= 0",
+                j.name
+            ));
         }
     }
     Ok(())

@@ -25,7 +25,9 @@ use std::collections::BTreeMap;
 
 use glam::{DAffine3, DQuat, DVec3};
 
-use super::assemble::{add_limb_patches, check_model, dress, forward_kinematics, BodyOptions, Landmarks};
+use super::assemble::{
+    add_limb_patches, check_model, dress, forward_kinematics, BodyOptions, Landmarks,
+};
 use super::humanoid::{map_humanoid, Bone, HumanoidMap, Segment};
 use crate::error::{Error, Result};
 use crate::io::bvh::Bvh;
@@ -49,7 +51,12 @@ pub struct BvhOptions {
 
 impl Default for BvhOptions {
     fn default() -> Self {
-        BvhOptions { body: BodyOptions::default(), unit_scale: CMU_UNIT, y_up: true, drop_static: true }
+        BvhOptions {
+            body: BodyOptions::default(),
+            unit_scale: CMU_UNIT,
+            y_up: true,
+            drop_static: true,
+        }
     }
 }
 
@@ -76,21 +83,49 @@ pub struct BvhCharacter {
 /// Builds a character from a parsed BVH. `file` names the input in errors.
 pub fn build_from_bvh(bvh: &Bvh, file: &str, opts: &BvhOptions) -> Result<BvhCharacter> {
     if !(opts.unit_scale.is_finite() && opts.unit_scale > 0.0) {
-        return Err(Error::new(file, "options", format!("unit scale must be > 0, found {}", opts.unit_scale)));
+        return Err(Error::new(
+            file,
+            "options",
+            format!("unit scale must be > 0, found {}", opts.unit_scale),
+        ));
     }
-    let bones: Vec<Bone> = bvh.joints.iter().map(|j| Bone { name: j.name.clone(), parent: j.parent }).collect();
+    let bones: Vec<Bone> = bvh
+        .joints
+        .iter()
+        .map(|j| Bone {
+            name: j.name.clone(),
+            parent: j.parent,
+        })
+        .collect();
     let map = map_humanoid(file, &bones)?;
-    let c = if opts.y_up { DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2) } else { DQuat::IDENTITY };
+    let c = if opts.y_up {
+        DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2)
+    } else {
+        DQuat::IDENTITY
+    };
     let s = opts.unit_scale;
     let conv = |v: DVec3| c * v * s;
     let root = &bvh.joints[0];
-    let rot_ch: Vec<(usize, DVec3)> = root.channels.iter().enumerate().filter(|(_, ch)| ch.is_rotation()).map(|(k, ch)| (k, ch.axis())).collect();
+    let rot_ch: Vec<(usize, DVec3)> = root
+        .channels
+        .iter()
+        .enumerate()
+        .filter(|(_, ch)| ch.is_rotation())
+        .map(|(k, ch)| (k, ch.axis()))
+        .collect();
     if rot_ch.len() != 3 {
-        return Err(Error::new(file, format!("ROOT '{}' (line {})", root.name, root.line), format!("the root needs 3 rotation channels, found {}", rot_ch.len())));
+        return Err(Error::new(
+            file,
+            format!("ROOT '{}' (line {})", root.name, root.line),
+            format!("the root needs 3 rotation channels, found {}", rot_ch.len()),
+        ));
     }
     // Which BVH joints are below a primary hand bone.
     let mut below_hand = vec![false; bvh.joints.len()];
-    let hands: Vec<usize> = [Segment::LeftHand, Segment::RightHand].iter().filter_map(|s| map.bone(*s)).collect();
+    let hands: Vec<usize> = [Segment::LeftHand, Segment::RightHand]
+        .iter()
+        .filter_map(|s| map.bone(*s))
+        .collect();
     for (i, j) in bvh.joints.iter().enumerate() {
         if let Some(p) = j.parent {
             below_hand[i] = below_hand[p] || hands.contains(&p);
@@ -104,27 +139,58 @@ pub fn build_from_bvh(bvh: &Bvh, file: &str, opts: &BvhOptions) -> Result<BvhCha
     // For each BVH joint: (model joint carrying its frame, pose of its frame in that joint's frame).
     let mut carrier: Vec<(usize, DAffine3)> = Vec::with_capacity(bvh.joints.len());
     let mut dropped = Vec::new();
-    let pj = |name: String, parent: Option<usize>, placement: DAffine3, kind: JointKind, axis: DVec3| Joint {
-        name,
-        parent,
-        placement,
-        kind,
-        axis,
-        limits: JointLimits::UNBOUNDED,
-        body: Inertia::ZERO,
-        actuated: false,
-    };
+    let pj =
+        |name: String, parent: Option<usize>, placement: DAffine3, kind: JointKind, axis: DVec3| {
+            Joint {
+                name,
+                parent,
+                placement,
+                kind,
+                axis,
+                limits: JointLimits::UNBOUNDED,
+                body: Inertia::ZERO,
+                actuated: false,
+            }
+        };
     // Root: prismatic x, y, z then the rotations.
-    let pos_index = |axis: DVec3| root.channels.iter().position(|ch| !ch.is_rotation() && ch.axis() == axis).map(|k| root.first_channel + k);
-    for (k, (nm, ax)) in [("Xposition", DVec3::X), ("Yposition", DVec3::Y), ("Zposition", DVec3::Z)].iter().enumerate() {
-        let placement = if k == 0 { DAffine3::from_translation(conv(root.offset)) } else { DAffine3::IDENTITY };
-        joints.push(pj(format!("{}:world_{}", root.name, ["x", "y", "z"][k]), if k == 0 { None } else { Some(k - 1) }, placement, JointKind::Prismatic, *ax));
+    let pos_index = |axis: DVec3| {
+        root.channels
+            .iter()
+            .position(|ch| !ch.is_rotation() && ch.axis() == axis)
+            .map(|k| root.first_channel + k)
+    };
+    for (k, (nm, ax)) in [
+        ("Xposition", DVec3::X),
+        ("Yposition", DVec3::Y),
+        ("Zposition", DVec3::Z),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let placement = if k == 0 {
+            DAffine3::from_translation(conv(root.offset))
+        } else {
+            DAffine3::IDENTITY
+        };
+        joints.push(pj(
+            format!("{}:world_{}", root.name, ["x", "y", "z"][k]),
+            if k == 0 { None } else { Some(k - 1) },
+            placement,
+            JointKind::Prismatic,
+            *ax,
+        ));
         channel.push(pos_index(DVec3::X).unwrap_or(usize::MAX)); // fixed up in bvh_frame_to_q
         labels.push(Some(Segment::Pelvis));
         let _ = nm;
     }
     for (k, (ci, ax)) in rot_ch.iter().enumerate() {
-        joints.push(pj(format!("{}:{:?}", root.name, root.channels[*ci]), Some(joints.len() - 1), DAffine3::IDENTITY, JointKind::Revolute, (c * *ax).normalize()));
+        joints.push(pj(
+            format!("{}:{:?}", root.name, root.channels[*ci]),
+            Some(joints.len() - 1),
+            DAffine3::IDENTITY,
+            JointKind::Revolute,
+            (c * *ax).normalize(),
+        ));
         channel.push(root.first_channel + ci);
         labels.push(Some(Segment::Pelvis));
         let _ = k;
@@ -133,17 +199,27 @@ pub fn build_from_bvh(bvh: &Bvh, file: &str, opts: &BvhOptions) -> Result<BvhCha
     carrier.push((5, DAffine3::IDENTITY));
     let zero_in_all = |j: usize| -> bool {
         let bj = &bvh.joints[j];
-        bvh.frames.iter().all(|f| bj.channels.iter().enumerate().all(|(k, ch)| !ch.is_rotation() || f[bj.first_channel + k] == 0.0))
+        bvh.frames.iter().all(|f| {
+            bj.channels
+                .iter()
+                .enumerate()
+                .all(|(k, ch)| !ch.is_rotation() || f[bj.first_channel + k] == 0.0)
+        })
     };
     for (i, bj) in bvh.joints.iter().enumerate().skip(1) {
         let p = bj.parent.unwrap_or(0);
         let (pc, ppose) = carrier[p];
         let loc = format!("JOINT '{}' (line {})", bj.name, bj.line);
         if bj.channels.iter().any(|ch| !ch.is_rotation()) {
-            return Err(Error::new(file, loc, "position channels are only supported on the ROOT"));
+            return Err(Error::new(
+                file,
+                loc,
+                "position channels are only supported on the ROOT",
+            ));
         }
         let offset = DAffine3::from_translation(conv(bj.offset));
-        let keep = !below_hand[i] && !bj.channels.is_empty() && !(opts.drop_static && zero_in_all(i));
+        let keep =
+            !(below_hand[i] || bj.channels.is_empty() || (opts.drop_static && zero_in_all(i)));
         if !keep {
             carrier.push((pc, ppose * offset));
             dropped.push(bj.name.clone());
@@ -163,7 +239,13 @@ pub fn build_from_bvh(bvh: &Bvh, file: &str, opts: &BvhOptions) -> Result<BvhCha
         let mut parent = pc;
         let mut placement = ppose * offset;
         for (k, ch) in bj.channels.iter().enumerate() {
-            joints.push(pj(format!("{}:{:?}", bj.name, ch), Some(parent), placement, JointKind::Revolute, (c * ch.axis()).normalize()));
+            joints.push(pj(
+                format!("{}:{:?}", bj.name, ch),
+                Some(parent),
+                placement,
+                JointKind::Revolute,
+                (c * ch.axis()).normalize(),
+            ));
             channel.push(bj.first_channel + k);
             labels.push(label);
             parent = joints.len() - 1;
@@ -178,11 +260,23 @@ pub fn build_from_bvh(bvh: &Bvh, file: &str, opts: &BvhOptions) -> Result<BvhCha
     let mut frame_of_bvh = Vec::new();
     for (i, bj) in bvh.joints.iter().enumerate() {
         let (j, pose) = carrier[i];
-        frames.push(Frame { name: bj.name.clone(), joint: j, placement: pose });
+        frames.push(Frame {
+            name: bj.name.clone(),
+            joint: j,
+            placement: pose,
+        });
         frame_of_bvh.push(frames.len() - 1);
         for (k, e) in bj.end_sites.iter().enumerate() {
-            let suffix = if k == 0 { String::new() } else { format!("_{k}") };
-            frames.push(Frame { name: format!("{}_end{suffix}", bj.name), joint: j, placement: pose * DAffine3::from_translation(conv(*e)) });
+            let suffix = if k == 0 {
+                String::new()
+            } else {
+                format!("_{k}")
+            };
+            frames.push(Frame {
+                name: format!("{}_end{suffix}", bj.name),
+                joint: j,
+                placement: pose * DAffine3::from_translation(conv(*e)),
+            });
         }
     }
     let mut model = Model {
@@ -193,38 +287,71 @@ pub fn build_from_bvh(bvh: &Bvh, file: &str, opts: &BvhOptions) -> Result<BvhCha
         capsules: Vec::new(),
         self_collision_exclusions: Vec::new(),
         payloads: Vec::new(),
-        root: RootInfo { translation: [0, 1, 2], rotation: [3, 4, 5], root_link: 5 },
+        root: RootInfo {
+            translation: [0, 1, 2],
+            rotation: [3, 4, 5],
+            root_link: 5,
+        },
         gravity: DVec3::new(0.0, 0.0, -9.81),
-        provenance: Provenance { source: file.to_string(), notes: Vec::new() },
+        provenance: Provenance {
+            source: file.to_string(),
+            notes: Vec::new(),
+        },
     };
     // Landmarks at q = 0.
     let world = forward_kinematics(&model.joints, &[]);
     let fw = |i: usize| (world[carrier[i].0] * carrier[i].1).translation;
     let pos = |s: Segment| map.bone(s).map(fw);
-    let req = |s: Segment| pos(s).ok_or_else(|| Error::new(file, "skeleton", format!("no bone for {}", s.name())));
+    let req = |s: Segment| {
+        pos(s).ok_or_else(|| Error::new(file, "skeleton", format!("no bone for {}", s.name())))
+    };
     let end_of = |b: usize| -> Option<DVec3> {
         let (j, pose) = carrier[b];
-        bvh.joints[b].end_sites.first().map(|e| (world[j] * pose).transform_point3(conv(*e)))
+        bvh.joints[b]
+            .end_sites
+            .first()
+            .map(|e| (world[j] * pose).transform_point3(conv(*e)))
     };
     let first_child = |b: usize| bvh.joints.iter().position(|x| x.parent == Some(b)).map(fw);
     let mut legs = [[DVec3::ZERO; 4]; 2];
     for (k, (th, sh, ft, toe)) in [
-        (Segment::LeftThigh, Segment::LeftShank, Segment::LeftFoot, Segment::LeftToe),
-        (Segment::RightThigh, Segment::RightShank, Segment::RightFoot, Segment::RightToe),
+        (
+            Segment::LeftThigh,
+            Segment::LeftShank,
+            Segment::LeftFoot,
+            Segment::LeftToe,
+        ),
+        (
+            Segment::RightThigh,
+            Segment::RightShank,
+            Segment::RightFoot,
+            Segment::RightToe,
+        ),
     ]
     .iter()
     .enumerate()
     {
         let ankle = req(*ft)?;
         let foot_bone = map.bone(*ft).unwrap_or(0);
-        let tip = map.bone(*toe).and_then(|t| end_of(t).or_else(|| Some(fw(t)))).or_else(|| end_of(foot_bone)).unwrap_or(ankle);
+        let tip = map
+            .bone(*toe)
+            .and_then(|t| end_of(t).or_else(|| Some(fw(t))))
+            .or_else(|| end_of(foot_bone))
+            .unwrap_or(ankle);
         legs[k] = [req(*th)?, req(*sh)?, ankle, tip];
     }
     let (right, forward, up) = Landmarks::axes_from_hips(legs[0][0], legs[1][0]);
-    let cerv = pos(Segment::Neck).or(pos(Segment::Head)).or(pos(Segment::Chest)).unwrap_or(legs[0][0]);
+    let cerv = pos(Segment::Neck)
+        .or(pos(Segment::Head))
+        .or(pos(Segment::Chest))
+        .unwrap_or(legs[0][0]);
     let head = pos(Segment::Head).unwrap_or(cerv);
     let leg_len = (legs[0][0] - legs[0][1]).length() + (legs[0][1] - legs[0][2]).length();
-    let vertex = map.bone(Segment::Head).and_then(end_of).filter(|v| v.z > head.z).unwrap_or(head + up * 0.12 * leg_len);
+    let vertex = map
+        .bone(Segment::Head)
+        .and_then(end_of)
+        .filter(|v| v.z > head.z)
+        .unwrap_or(head + up * 0.12 * leg_len);
     let mut heel = [DVec3::ZERO; 2];
     let mut toe_tip = [DVec3::ZERO; 2];
     for k in 0..2 {
@@ -240,28 +367,75 @@ pub fn build_from_bvh(bvh: &Bvh, file: &str, opts: &BvhOptions) -> Result<BvhCha
     let arm_of = |ua: Segment, fa: Segment, ha: Segment| -> Option<[DVec3; 4]> {
         let (s, e, w) = (pos(ua)?, pos(fa)?, pos(ha)?);
         let hb = map.bone(ha)?;
-        let end = first_child(hb).or_else(|| end_of(hb)).unwrap_or(w + (w - e).normalize_or(-up) * 0.3 * (w - e).length());
+        let end = first_child(hb)
+            .or_else(|| end_of(hb))
+            .unwrap_or(w + (w - e).normalize_or(-up) * 0.3 * (w - e).length());
         Some([s, e, w, end])
     };
-    let arm = match (arm_of(Segment::LeftUpperArm, Segment::LeftForearm, Segment::LeftHand), arm_of(Segment::RightUpperArm, Segment::RightForearm, Segment::RightHand)) {
+    let arm = match (
+        arm_of(
+            Segment::LeftUpperArm,
+            Segment::LeftForearm,
+            Segment::LeftHand,
+        ),
+        arm_of(
+            Segment::RightUpperArm,
+            Segment::RightForearm,
+            Segment::RightHand,
+        ),
+    ) {
         (Some(l), Some(r)) => Some([l, r]),
         _ => None,
     };
-    let lm = Landmarks { hip: [legs[0][0], legs[1][0]], knee: [legs[0][1], legs[1][1]], ankle: [legs[0][2], legs[1][2]], heel, toe_tip, arm, cerv, vertex, right, forward, up };
+    let lm = Landmarks {
+        hip: [legs[0][0], legs[1][0]],
+        knee: [legs[0][1], legs[1][1]],
+        ankle: [legs[0][2], legs[1][2]],
+        heel,
+        toe_tip,
+        arm,
+        cerv,
+        vertex,
+        right,
+        forward,
+        up,
+    };
     dress(&mut model, &labels, &lm, &opts.body).map_err(|m| Error::new(file, "skeleton", m))?;
     // Joints without a segment (unmapped bones between mapped ones): a generic ±45° range.
     for (j, l) in labels.iter().enumerate() {
         if l.is_none() {
             let joint = &mut model.joints[j];
-            joint.limits = JointLimits { lower: -45f64.to_radians(), upper: 45f64.to_radians(), velocity: 6.0, effort: opts.body.body_mass };
+            joint.limits = JointLimits {
+                lower: -45f64.to_radians(),
+                upper: 45f64.to_radians(),
+                velocity: 6.0,
+                effort: opts.body.body_mass,
+            };
             joint.actuated = true;
         }
     }
     add_limb_patches(&mut model, &labels, &lm);
-    model.provenance.notes.push(format!("{} DOF; units ×{s} m, {}; joints made frames: {}", model.nv(), if opts.y_up { "Y-up → z-up" } else { "axes kept" }, dropped.join(", ")));
+    model.provenance.notes.push(format!(
+        "{} DOF; units ×{s} m, {}; joints made frames: {}",
+        model.nv(),
+        if opts.y_up {
+            "Y-up → z-up"
+        } else {
+            "axes kept"
+        },
+        dropped.join(", ")
+    ));
     model.provenance.notes.extend(map.report_lines());
     check_model(&model).map_err(|m| Error::new(file, "model", m))?;
-    Ok(BvhCharacter { model, scale: s, axes: c, channel, joint_of_bvh, frame_of_bvh, map })
+    Ok(BvhCharacter {
+        model,
+        scale: s,
+        axes: c,
+        channel,
+        joint_of_bvh,
+        frame_of_bvh,
+        map,
+    })
 }
 
 /// The configuration (length `character.model.nv()`, metres and radians) of BVH frame `frame`:
@@ -270,7 +444,11 @@ pub fn build_from_bvh(bvh: &Bvh, file: &str, opts: &BvhOptions) -> Result<BvhCha
 /// channels than the character was built from.
 pub fn bvh_frame_to_q(character: &BvhCharacter, bvh: &Bvh, frame: usize) -> Result<Vec<f64>> {
     let Some(values) = bvh.frames.get(frame) else {
-        return Err(Error::new(&character.model.provenance.source, format!("frame {frame}"), format!("the BVH has {} frames", bvh.frames.len())));
+        return Err(Error::new(
+            &character.model.provenance.source,
+            format!("frame {frame}"),
+            format!("the BVH has {} frames", bvh.frames.len()),
+        ));
     };
     let root = &bvh.joints[0];
     let mut t = DVec3::ZERO;
@@ -283,7 +461,13 @@ pub fn bvh_frame_to_q(character: &BvhCharacter, bvh: &Bvh, frame: usize) -> Resu
     let mut q = vec![0.0; character.model.nv()];
     let mut by_joint: BTreeMap<usize, f64> = BTreeMap::new();
     for (j, &ch) in character.channel.iter().enumerate().skip(3) {
-        let v = values.get(ch).ok_or_else(|| Error::new(&character.model.provenance.source, format!("frame {frame}"), format!("channel {ch} missing")))?;
+        let v = values.get(ch).ok_or_else(|| {
+            Error::new(
+                &character.model.provenance.source,
+                format!("frame {frame}"),
+                format!("channel {ch} missing"),
+            )
+        })?;
         by_joint.insert(j, v.to_radians());
     }
     q[0] = p.x;

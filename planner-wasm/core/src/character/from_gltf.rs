@@ -17,7 +17,9 @@
 use glam::{DAffine3, DMat4, DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
-use super::assemble::{add_limb_patches, check_model, dress, forward_kinematics, BodyOptions, Landmarks};
+use super::assemble::{
+    add_limb_patches, check_model, dress, forward_kinematics, BodyOptions, Landmarks,
+};
 use super::humanoid::{map_humanoid, Bone, HumanoidMap, Segment};
 use crate::error::{Error, Result};
 use crate::model::{Frame, Inertia, Joint, JointKind, JointLimits, Model, Provenance, RootInfo};
@@ -71,19 +73,37 @@ pub struct GltfCharacter {
 }
 
 fn mat(m: [[f32; 4]; 4]) -> DMat4 {
-    let c = |i: usize| glam::DVec4::new(m[i][0] as f64, m[i][1] as f64, m[i][2] as f64, m[i][3] as f64);
+    let c = |i: usize| {
+        glam::DVec4::new(
+            m[i][0] as f64,
+            m[i][1] as f64,
+            m[i][2] as f64,
+            m[i][3] as f64,
+        )
+    };
     DMat4::from_cols(c(0), c(1), c(2), c(3))
 }
 
 /// Builds a character from GLB or glTF (embedded buffers) bytes. `file` names it in errors.
 pub fn build_from_gltf(bytes: &[u8], file: &str, opts: &GltfOptions) -> Result<GltfCharacter> {
     if bytes.len() > MAX_GLB_BYTES {
-        return Err(Error::new(file, "", format!("file is {} bytes, more than {MAX_GLB_BYTES}", bytes.len())));
+        return Err(Error::new(
+            file,
+            "",
+            format!("file is {} bytes, more than {MAX_GLB_BYTES}", bytes.len()),
+        ));
     }
-    let g = gltf::Gltf::from_slice(bytes).map_err(|e| Error::new(file, "", format!("not a valid glTF/GLB: {e}")))?;
+    let g = gltf::Gltf::from_slice(bytes)
+        .map_err(|e| Error::new(file, "", format!("not a valid glTF/GLB: {e}")))?;
     let doc = &g.document;
     let blob = g.blob.as_deref();
-    let skin = doc.skins().next().ok_or_else(|| Error::new(file, "skins", "the file has no skin, so no skeleton to build a character from"))?;
+    let skin = doc.skins().next().ok_or_else(|| {
+        Error::new(
+            file,
+            "skins",
+            "the file has no skin, so no skeleton to build a character from",
+        )
+    })?;
     let sname = format!("skin {}", skin.index());
     let nodes: Vec<gltf::Node> = skin.joints().collect();
     if nodes.is_empty() {
@@ -95,10 +115,22 @@ pub fn build_from_gltf(bytes: &[u8], file: &str, opts: &GltfOptions) -> Result<G
     });
     let ibm: Vec<DMat4> = match reader.read_inverse_bind_matrices() {
         Some(it) => it.map(mat).collect(),
-        None => return Err(Error::new(file, &sname, "no inverse bind matrices (or they are in an external buffer, which is not supported)")),
+        None => return Err(Error::new(
+            file,
+            &sname,
+            "no inverse bind matrices (or they are in an external buffer, which is not supported)",
+        )),
     };
     if ibm.len() < nodes.len() {
-        return Err(Error::new(file, &sname, format!("{} inverse bind matrices for {} joints", ibm.len(), nodes.len())));
+        return Err(Error::new(
+            file,
+            &sname,
+            format!(
+                "{} inverse bind matrices for {} joints",
+                ibm.len(),
+                nodes.len()
+            ),
+        ));
     }
     // Node parents over the whole document.
     let mut node_parent: Vec<Option<usize>> = vec![None; doc.nodes().len()];
@@ -118,19 +150,38 @@ pub fn build_from_gltf(bytes: &[u8], file: &str, opts: &GltfOptions) -> Result<G
                 }
                 p = node_parent[x];
             }
-            Bone { name: n.name().unwrap_or("").to_string(), parent: p.and_then(skin_index_of) }
+            Bone {
+                name: n.name().unwrap_or("").to_string(),
+                parent: p.and_then(skin_index_of),
+            }
         })
         .collect();
     let map = map_humanoid(file, &bones)?;
-    let bind: Vec<DAffine3> = ibm[..nodes.len()].iter().map(|m| DAffine3::from_mat4(m.inverse())).collect();
-    if bind.iter().any(|b| !b.translation.is_finite() || !b.matrix3.is_finite()) {
-        return Err(Error::new(file, &sname, "an inverse bind matrix is singular or not finite"));
+    let bind: Vec<DAffine3> = ibm[..nodes.len()]
+        .iter()
+        .map(|m| DAffine3::from_mat4(m.inverse()))
+        .collect();
+    if bind
+        .iter()
+        .any(|b| !b.translation.is_finite() || !b.matrix3.is_finite())
+    {
+        return Err(Error::new(
+            file,
+            &sname,
+            "an inverse bind matrix is singular or not finite",
+        ));
     }
     let raw = |s: Segment| map.bone(s).map(|b| bind[b].translation);
-    let need = |s: Segment| raw(s).ok_or_else(|| Error::new(file, &sname, format!("no bone for {}", s.name())));
+    let need = |s: Segment| {
+        raw(s).ok_or_else(|| Error::new(file, &sname, format!("no bone for {}", s.name())))
+    };
     // Up axis: feet → neck/chest in the bind pose, snapped to the nearest coordinate axis.
     let feet = (need(Segment::LeftFoot)? + need(Segment::RightFoot)?) * 0.5;
-    let top = raw(Segment::Head).or(raw(Segment::Neck)).or(raw(Segment::Chest)).or(raw(Segment::Spine)).unwrap_or(feet);
+    let top = raw(Segment::Head)
+        .or(raw(Segment::Neck))
+        .or(raw(Segment::Chest))
+        .or(raw(Segment::Spine))
+        .unwrap_or(feet);
     let d = top - feet;
     let up_src = {
         let a = d.abs();
@@ -143,7 +194,11 @@ pub fn build_from_gltf(bytes: &[u8], file: &str, opts: &GltfOptions) -> Result<G
         }
     };
     if d.length() < 1e-9 {
-        return Err(Error::new(file, &sname, "feet and head coincide in the bind pose"));
+        return Err(Error::new(
+            file,
+            &sname,
+            "feet and head coincide in the bind pose",
+        ));
     }
     let axes = DQuat::from_rotation_arc(up_src, DVec3::Z);
     // Stature estimate (source units): head bone above the soles, plus the head's height.
@@ -151,44 +206,116 @@ pub fn build_from_gltf(bytes: &[u8], file: &str, opts: &GltfOptions) -> Result<G
     let head_node = map.bone(Segment::Head).or(map.bone(Segment::Neck));
     let head_end_src = head_node.and_then(|h| {
         let n = &nodes[h];
-        n.children().next().map(|c| (bind[h] * DAffine3::from_mat4(mat(c.transform().matrix()))).translation)
+        n.children()
+            .next()
+            .map(|c| (bind[h] * DAffine3::from_mat4(mat(c.transform().matrix()))).translation)
     });
-    let sole_src = [Segment::LeftFoot, Segment::RightFoot, Segment::LeftToe, Segment::RightToe].iter().filter_map(|s| raw(*s)).map(|p| rot(p).z).fold(f64::INFINITY, f64::min);
-    let leg_src = (need(Segment::LeftThigh)? - need(Segment::LeftShank)?).length() + (need(Segment::LeftShank)? - need(Segment::LeftFoot)?).length();
+    let sole_src = [
+        Segment::LeftFoot,
+        Segment::RightFoot,
+        Segment::LeftToe,
+        Segment::RightToe,
+    ]
+    .iter()
+    .filter_map(|s| raw(*s))
+    .map(|p| rot(p).z)
+    .fold(f64::INFINITY, f64::min);
+    let leg_src = (need(Segment::LeftThigh)? - need(Segment::LeftShank)?).length()
+        + (need(Segment::LeftShank)? - need(Segment::LeftFoot)?).length();
     let vertex_src = match head_end_src.map(rot) {
         Some(v) if v.z > rot(top).z => v,
         _ => rot(top) + DVec3::Z * 0.25 * leg_src,
     };
     let stature_src = vertex_src.z - sole_src;
     let (scale, scale_rule) = match opts.height {
-        Some(h) if h.is_finite() && h > 0.0 => (h / stature_src, format!("height given: {stature_src:.3} units scaled to {h} m")),
-        Some(h) => return Err(Error::new(file, "options", format!("height must be > 0, found {h}"))),
-        None if (1.0..=2.5).contains(&stature_src) => (1.0, format!("already metres: standing height {stature_src:.3} units taken as metres")),
-        None => (1.75 / stature_src, format!("scaled from {stature_src:.3} units to 1.75 m (factor {:.5})", 1.75 / stature_src)),
+        Some(h) if h.is_finite() && h > 0.0 => (
+            h / stature_src,
+            format!("height given: {stature_src:.3} units scaled to {h} m"),
+        ),
+        Some(h) => {
+            return Err(Error::new(
+                file,
+                "options",
+                format!("height must be > 0, found {h}"),
+            ))
+        }
+        None if (1.0..=2.5).contains(&stature_src) => (
+            1.0,
+            format!("already metres: standing height {stature_src:.3} units taken as metres"),
+        ),
+        None => (
+            1.75 / stature_src,
+            format!(
+                "scaled from {stature_src:.3} units to 1.75 m (factor {:.5})",
+                1.75 / stature_src
+            ),
+        ),
     };
     if !(scale.is_finite() && scale > 0.0) {
-        return Err(Error::new(file, &sname, format!("cannot scale a skeleton of height {stature_src}")));
+        return Err(Error::new(
+            file,
+            &sname,
+            format!("cannot scale a skeleton of height {stature_src}"),
+        ));
     }
     let to_model = |p: DVec3| axes * p * scale;
     // Template joints.
-    let chain_segments: Vec<Segment> = Segment::ALL.iter().copied().filter(|s| !matches!(s, Segment::LeftFingers | Segment::RightFingers) && map.bone(*s).is_some()).collect();
+    let chain_segments: Vec<Segment> = Segment::ALL
+        .iter()
+        .copied()
+        .filter(|s| {
+            !matches!(s, Segment::LeftFingers | Segment::RightFingers) && map.bone(*s).is_some()
+        })
+        .collect();
     let mut joints: Vec<Joint> = Vec::new();
     let mut labels = Vec::new();
     let mut last_of: std::collections::BTreeMap<Segment, usize> = Default::default();
-    let mk = |name: String, parent: Option<usize>, placement: DAffine3, kind: JointKind, axis: DVec3| Joint { name, parent, placement, kind, axis, limits: JointLimits::UNBOUNDED, body: Inertia::ZERO, actuated: false };
+    let mk =
+        |name: String, parent: Option<usize>, placement: DAffine3, kind: JointKind, axis: DVec3| {
+            Joint {
+                name,
+                parent,
+                placement,
+                kind,
+                axis,
+                limits: JointLimits::UNBOUNDED,
+                body: Inertia::ZERO,
+                actuated: false,
+            }
+        };
     for s in &chain_segments {
         let b = map.bone(*s).unwrap_or(0);
         let pos = to_model(bind[b].translation);
         let bname = &nodes[b].name().unwrap_or("bone").to_string();
         if *s == Segment::Pelvis {
             for (k, ax) in [DVec3::X, DVec3::Y, DVec3::Z].iter().enumerate() {
-                let pl = if k == 0 { DAffine3::from_translation(pos) } else { DAffine3::IDENTITY };
-                joints.push(mk(format!("{bname}:t{}", ["x", "y", "z"][k]), if k == 0 { None } else { Some(k - 1) }, pl, JointKind::Prismatic, *ax));
+                let pl = if k == 0 {
+                    DAffine3::from_translation(pos)
+                } else {
+                    DAffine3::IDENTITY
+                };
+                joints.push(mk(
+                    format!("{bname}:t{}", ["x", "y", "z"][k]),
+                    if k == 0 { None } else { Some(k - 1) },
+                    pl,
+                    JointKind::Prismatic,
+                    *ax,
+                ));
                 labels.push(Some(Segment::Pelvis));
             }
             for ax in ["z", "y", "x"] {
-                let axis = match ax { "z" => DVec3::Z, "y" => DVec3::Y, _ => DVec3::X };
-                joints.push(mk(format!("{bname}:r{ax}"), Some(joints.len() - 1), DAffine3::IDENTITY, JointKind::Revolute, axis));
+                let axis = match ax {
+                    "z" => DVec3::Z,
+                    "y" => DVec3::Y,
+                    _ => DVec3::X,
+                };
+                joints.push(mk(
+                    format!("{bname}:r{ax}"),
+                    Some(joints.len() - 1),
+                    DAffine3::IDENTITY,
+                    JointKind::Revolute,
+                    axis,
+                ));
                 labels.push(Some(Segment::Pelvis));
             }
             last_of.insert(*s, 5);
@@ -206,25 +333,49 @@ pub fn build_from_gltf(bytes: &[u8], file: &str, opts: &GltfOptions) -> Result<G
         let ppos = to_model(bind[map.bone(parent_seg).unwrap_or(0)].translation);
         let mut parent = pj;
         for (k, ax) in ["z", "y", "x"].iter().enumerate() {
-            let axis = match *ax { "z" => DVec3::Z, "y" => DVec3::Y, _ => DVec3::X };
-            let pl = if k == 0 { DAffine3::from_translation(pos - ppos) } else { DAffine3::IDENTITY };
-            joints.push(mk(format!("{bname}:r{ax}"), Some(parent), pl, JointKind::Revolute, axis));
+            let axis = match *ax {
+                "z" => DVec3::Z,
+                "y" => DVec3::Y,
+                _ => DVec3::X,
+            };
+            let pl = if k == 0 {
+                DAffine3::from_translation(pos - ppos)
+            } else {
+                DAffine3::IDENTITY
+            };
+            joints.push(mk(
+                format!("{bname}:r{ax}"),
+                Some(parent),
+                pl,
+                JointKind::Revolute,
+                axis,
+            ));
             labels.push(Some(*s));
             parent = joints.len() - 1;
         }
         last_of.insert(*s, parent);
     }
     let mut model = Model {
-        name: file.trim_end_matches(".glb").trim_end_matches(".gltf").to_string(),
+        name: file
+            .trim_end_matches(".glb")
+            .trim_end_matches(".gltf")
+            .to_string(),
         joints,
         frames: Vec::new(),
         end_effectors: Vec::new(),
         capsules: Vec::new(),
         self_collision_exclusions: Vec::new(),
         payloads: Vec::new(),
-        root: RootInfo { translation: [0, 1, 2], rotation: [3, 4, 5], root_link: 5 },
+        root: RootInfo {
+            translation: [0, 1, 2],
+            rotation: [3, 4, 5],
+            root_link: 5,
+        },
         gravity: DVec3::new(0.0, 0.0, -9.81),
-        provenance: Provenance { source: file.to_string(), notes: vec![scale_rule.clone()] },
+        provenance: Provenance {
+            source: file.to_string(),
+            notes: vec![scale_rule.clone()],
+        },
     };
     // Mapping of every skin joint, and a frame per bone.
     let world0 = forward_kinematics(&model.joints, &[]);
@@ -246,14 +397,29 @@ pub fn build_from_gltf(bytes: &[u8], file: &str, opts: &GltfOptions) -> Result<G
         }
         let joint = joint.unwrap_or(5);
         let offset = world0[joint].inverse() * a_scale * bind[i];
-        model.frames.push(Frame { name: n.name().unwrap_or("bone").to_string(), joint, placement: DAffine3::from_translation(offset.translation) });
-        mapping.push(GltfJointMapping { node: n.index(), name: n.name().unwrap_or("").to_string(), segment: bm.segment, primary: bm.primary, joint, offset });
+        model.frames.push(Frame {
+            name: n.name().unwrap_or("bone").to_string(),
+            joint,
+            placement: DAffine3::from_translation(offset.translation),
+        });
+        mapping.push(GltfJointMapping {
+            node: n.index(),
+            name: n.name().unwrap_or("").to_string(),
+            segment: bm.segment,
+            primary: bm.primary,
+            joint,
+            offset,
+        });
     }
     // Landmarks in model space.
     let world = |s: Segment| -> Option<DVec3> { last_of.get(&s).map(|&j| world0[j].translation) };
-    let req = |s: Segment| world(s).ok_or_else(|| Error::new(file, &sname, format!("no bone for {}", s.name())));
+    let req = |s: Segment| {
+        world(s).ok_or_else(|| Error::new(file, &sname, format!("no bone for {}", s.name())))
+    };
     let child_end = |b: usize| -> Option<DVec3> {
-        nodes[b].children().next().map(|c| to_model((bind[b] * DAffine3::from_mat4(mat(c.transform().matrix()))).translation))
+        nodes[b].children().next().map(|c| {
+            to_model((bind[b] * DAffine3::from_mat4(mat(c.transform().matrix()))).translation)
+        })
     };
     let hip = [req(Segment::LeftThigh)?, req(Segment::RightThigh)?];
     let (right, forward, up) = Landmarks::axes_from_hips(hip[0], hip[1]);
@@ -261,12 +427,21 @@ pub fn build_from_gltf(bytes: &[u8], file: &str, opts: &GltfOptions) -> Result<G
     let mut ankle = [DVec3::ZERO; 2];
     let mut heel = [DVec3::ZERO; 2];
     let mut toe_tip = [DVec3::ZERO; 2];
-    for (k, (sh, ft, toe)) in [(Segment::LeftShank, Segment::LeftFoot, Segment::LeftToe), (Segment::RightShank, Segment::RightFoot, Segment::RightToe)].iter().enumerate() {
+    for (k, (sh, ft, toe)) in [
+        (Segment::LeftShank, Segment::LeftFoot, Segment::LeftToe),
+        (Segment::RightShank, Segment::RightFoot, Segment::RightToe),
+    ]
+    .iter()
+    .enumerate()
+    {
         knee[k] = req(*sh)?;
         ankle[k] = req(*ft)?;
         let tip = match map.bone(*toe) {
             Some(t) => child_end(t).unwrap_or_else(|| world(*toe).unwrap_or(ankle[k])),
-            None => map.bone(*ft).and_then(child_end).unwrap_or(ankle[k] + forward * 0.1 * scale * leg_src),
+            None => map
+                .bone(*ft)
+                .and_then(child_end)
+                .unwrap_or(ankle[k] + forward * 0.1 * scale * leg_src),
         };
         let sole = ankle[k].z.min(tip.z);
         let mut dd = tip - ankle[k];
@@ -279,21 +454,73 @@ pub fn build_from_gltf(bytes: &[u8], file: &str, opts: &GltfOptions) -> Result<G
     let arm_of = |ua: Segment, fa: Segment, ha: Segment| -> Option<[DVec3; 4]> {
         let (s, e, w) = (world(ua)?, world(fa)?, world(ha)?);
         let hb = map.bone(ha)?;
-        let fingers = map.bones.iter().find(|b| b.segment.is_some_and(|x| x == if ha == Segment::LeftHand { Segment::LeftFingers } else { Segment::RightFingers }) && bones[b.bone].parent.is_some()).map(|b| to_model(bind[b.bone].translation));
-        let end = fingers.or_else(|| child_end(hb)).filter(|p| (*p - w).length() > 1e-6).unwrap_or(w + (w - e).normalize_or(-up) * 0.3 * (w - e).length());
+        let fingers = map
+            .bones
+            .iter()
+            .find(|b| {
+                b.segment.is_some_and(|x| {
+                    x == if ha == Segment::LeftHand {
+                        Segment::LeftFingers
+                    } else {
+                        Segment::RightFingers
+                    }
+                }) && bones[b.bone].parent.is_some()
+            })
+            .map(|b| to_model(bind[b.bone].translation));
+        let end = fingers
+            .or_else(|| child_end(hb))
+            .filter(|p| (*p - w).length() > 1e-6)
+            .unwrap_or(w + (w - e).normalize_or(-up) * 0.3 * (w - e).length());
         Some([s, e, w, end])
     };
-    let arm = match (arm_of(Segment::LeftUpperArm, Segment::LeftForearm, Segment::LeftHand), arm_of(Segment::RightUpperArm, Segment::RightForearm, Segment::RightHand)) {
+    let arm = match (
+        arm_of(
+            Segment::LeftUpperArm,
+            Segment::LeftForearm,
+            Segment::LeftHand,
+        ),
+        arm_of(
+            Segment::RightUpperArm,
+            Segment::RightForearm,
+            Segment::RightHand,
+        ),
+    ) {
         (Some(l), Some(r)) => Some([l, r]),
         _ => None,
     };
-    let cerv = world(Segment::Neck).or(world(Segment::Head)).or(world(Segment::Chest)).unwrap_or(hip[0]);
+    let cerv = world(Segment::Neck)
+        .or(world(Segment::Head))
+        .or(world(Segment::Chest))
+        .unwrap_or(hip[0]);
     let vertex = DVec3::new(cerv.x, cerv.y, 0.0) + DVec3::Z * (vertex_src.z * scale);
-    let lm = Landmarks { hip, knee, ankle, heel, toe_tip, arm, cerv, vertex, right, forward, up };
+    let lm = Landmarks {
+        hip,
+        knee,
+        ankle,
+        heel,
+        toe_tip,
+        arm,
+        cerv,
+        vertex,
+        right,
+        forward,
+        up,
+    };
     dress(&mut model, &labels, &lm, &opts.body).map_err(|m| Error::new(file, &sname, m))?;
     add_limb_patches(&mut model, &labels, &lm);
-    model.provenance.notes.push(format!("{} DOF from {} skin joints; up axis {up_src} → +z", model.nv(), nodes.len()));
+    model.provenance.notes.push(format!(
+        "{} DOF from {} skin joints; up axis {up_src} → +z",
+        model.nv(),
+        nodes.len()
+    ));
     model.provenance.notes.extend(map.report_lines());
     check_model(&model).map_err(|m| Error::new(file, "model", m))?;
-    Ok(GltfCharacter { model, scale, axes, scale_rule, joints: mapping, map })
+    Ok(GltfCharacter {
+        model,
+        scale,
+        axes,
+        scale_rule,
+        joints: mapping,
+        map,
+    })
 }

@@ -106,8 +106,10 @@ impl Segment {
     pub fn side(self) -> Side {
         use Segment::*;
         match self {
-            LeftClavicle | LeftUpperArm | LeftForearm | LeftHand | LeftFingers | LeftThigh | LeftShank | LeftFoot | LeftToe => Side::Left,
-            RightClavicle | RightUpperArm | RightForearm | RightHand | RightFingers | RightThigh | RightShank | RightFoot | RightToe => Side::Right,
+            LeftClavicle | LeftUpperArm | LeftForearm | LeftHand | LeftFingers | LeftThigh
+            | LeftShank | LeftFoot | LeftToe => Side::Left,
+            RightClavicle | RightUpperArm | RightForearm | RightHand | RightFingers
+            | RightThigh | RightShank | RightFoot | RightToe => Side::Right,
             _ => Side::Center,
         }
     }
@@ -233,7 +235,10 @@ enum Kind {
 /// `LHipJoint` → (Left, "hipjoint"), `upper_left_leg_z_joint` → (Left, "upperleg").
 pub fn split_side(name: &str) -> (Side, String) {
     let base = name.rsplit([':', '|']).next().unwrap_or(name);
-    let base = base.strip_prefix("mixamorig").map(|s| s.trim_start_matches(|c: char| c.is_ascii_digit() || c == '_')).unwrap_or(base);
+    let base = base
+        .strip_prefix("mixamorig")
+        .map(|s| s.trim_start_matches(|c: char| c.is_ascii_digit() || c == '_'))
+        .unwrap_or(base);
     let mut lower = base.to_ascii_lowercase();
     // URDF joint/link suffixes: _joint, _link, then one axis letter.
     for suf in ["_joint", "_link"] {
@@ -259,8 +264,17 @@ pub fn split_side(name: &str) -> (Side, String) {
         let tokens: Vec<&str> = lower.split(['.', '_', ' ', '-']).collect();
         if tokens.len() > 1 {
             if let Some(i) = tokens.iter().position(|t| *t == "l" || *t == "r") {
-                side = if tokens[i] == "l" { Side::Left } else { Side::Right };
-                let rest: Vec<&str> = tokens.iter().enumerate().filter(|(k, _)| *k != i).map(|(_, t)| *t).collect();
+                side = if tokens[i] == "l" {
+                    Side::Left
+                } else {
+                    Side::Right
+                };
+                let rest: Vec<&str> = tokens
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| *k != i)
+                    .map(|(_, t)| *t)
+                    .collect();
                 lower = rest.join("_");
             }
         }
@@ -271,12 +285,19 @@ pub fn split_side(name: &str) -> (Side, String) {
                 side = if b[0] == 'L' { Side::Left } else { Side::Right };
                 lower = lower[1..].to_string();
             } else if lower == "lhand" || lower == "rhand" {
-                side = if lower.starts_with('l') { Side::Left } else { Side::Right };
+                side = if lower.starts_with('l') {
+                    Side::Left
+                } else {
+                    Side::Right
+                };
                 lower = "fingerbase".to_string();
             }
         }
     }
-    let core: String = lower.chars().filter(|c| c.is_ascii_alphanumeric()).collect();
+    let core: String = lower
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric())
+        .collect();
     (side, core)
 }
 
@@ -287,20 +308,24 @@ fn classify(core: &str, side: Side, collar_style: bool) -> Option<(Kind, u8)> {
     let k = match core {
         "hips" | "pelvis" | "torsojoint1" => (Pelvis, 0),
         "spine" | "lowerback" | "abdomen" | "torsojoint2" | "spine01" => (Spine, 0),
-        "spine1" | "chest" | "upperchest" | "torso" | "torsojoint3" | "thorax" | "spine02" => (Chest, 0),
+        "spine1" | "chest" | "upperchest" | "torso" | "torsojoint3" | "thorax" | "spine02" => {
+            (Chest, 0)
+        }
         "spine2" | "chest2" | "spine03" => (Chest, 1),
         "neck" | "lowerneck" | "neckjoint1" => (Neck, 0),
         "neck1" | "upperneck" => (Neck, 1),
         "head" | "neckjoint2" => (Head, 0),
-        "collar" | "clavicle" | "specula" | "upperspecula" | "upperarmspecula" if sided => (Clavicle, 0),
+        "collar" | "clavicle" | "specula" | "upperspecula" | "upperarmspecula" if sided => {
+            (Clavicle, 0)
+        }
         "shoulder" if sided && collar_style => (UpperArm, 0),
         "shoulder" if sided => (Clavicle, 0),
         "arm" | "upperarm" | "armjoint1" if sided => (UpperArm, 0),
         "forearm" | "lowerarm" | "elbow" | "armjoint2" if sided => (Forearm, 0),
         "hand" | "wrist" | "armjoint3" | "palm2" if sided => (Hand, 0),
         "palm1" | "palm3" if sided => (Hand, 1),
-        "fingerbase" | "fingers" | "thumb" | "thumb1" | "thumb2" | "handindex1" | "index" | "index1" | "index2"
-        | "middle1" | "middle2" | "ring1" | "ring2" | "pinky1" | "pinky2"
+        "fingerbase" | "fingers" | "thumb" | "thumb1" | "thumb2" | "handindex1" | "index"
+        | "index1" | "index2" | "middle1" | "middle2" | "ring1" | "ring2" | "pinky1" | "pinky2"
             if sided =>
         {
             (Fingers, 0)
@@ -367,7 +392,11 @@ impl HumanoidMap {
             .iter()
             .map(|b| match b.segment {
                 Some(s) if b.primary => format!("{} -> {}", b.name, s.name()),
-                Some(s) => format!("{} -> {} (secondary, follows the primary bone)", b.name, s.name()),
+                Some(s) => format!(
+                    "{} -> {} (secondary, follows the primary bone)",
+                    b.name,
+                    s.name()
+                ),
                 None => format!("{} -> (not mapped)", b.name),
             })
             .collect();
@@ -396,12 +425,18 @@ pub fn map_humanoid(source: &str, bones: &[Bone]) -> Result<HumanoidMap> {
         d
     };
     let parts: Vec<(Side, String)> = bones.iter().map(|b| split_side(&b.name)).collect();
-    let collar_style = parts.iter().any(|(s, c)| *s != Side::Center && c == "collar");
+    let collar_style = parts
+        .iter()
+        .any(|(s, c)| *s != Side::Center && c == "collar");
     let mut best: BTreeMap<Segment, (u8, usize, usize)> = BTreeMap::new();
     let mut seg_of: Vec<Option<Segment>> = vec![None; bones.len()];
     for (i, (side, core)) in parts.iter().enumerate() {
-        let Some((kind, rank)) = classify(core, *side, collar_style) else { continue };
-        let Some(seg) = Segment::sided(kind, *side) else { continue };
+        let Some((kind, rank)) = classify(core, *side, collar_style) else {
+            continue;
+        };
+        let Some(seg) = Segment::sided(kind, *side) else {
+            continue;
+        };
         seg_of[i] = Some(seg);
         let key = (rank, depth(i), i);
         match best.get(&seg) {
@@ -412,7 +447,11 @@ pub fn map_humanoid(source: &str, bones: &[Bone]) -> Result<HumanoidMap> {
         }
     }
     let segments: BTreeMap<Segment, usize> = best.iter().map(|(s, k)| (*s, k.2)).collect();
-    let mut missing: Vec<&str> = Segment::REQUIRED.iter().filter(|s| !segments.contains_key(s)).map(|s| s.name()).collect();
+    let mut missing: Vec<&str> = Segment::REQUIRED
+        .iter()
+        .filter(|s| !segments.contains_key(s))
+        .map(|s| s.name())
+        .collect();
     if !segments.contains_key(&Segment::Spine) && !segments.contains_key(&Segment::Chest) {
         missing.push("spine or chest");
     }
@@ -420,16 +459,38 @@ pub fn map_humanoid(source: &str, bones: &[Bone]) -> Result<HumanoidMap> {
         return Err(Error::new(
             source,
             "skeleton",
-            format!("not a humanoid rig: no bone found for {} (bones: {})", missing.join(", "), bones.iter().take(40).map(|b| b.name.as_str()).collect::<Vec<_>>().join(", ")),
+            format!(
+                "not a humanoid rig: no bone found for {} (bones: {})",
+                missing.join(", "),
+                bones
+                    .iter()
+                    .take(40)
+                    .map(|b| b.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
         ));
     }
-    let missing_optional = Segment::ALL.iter().filter(|s| !segments.contains_key(s) && !Segment::REQUIRED.contains(s)).copied().collect();
+    let missing_optional = Segment::ALL
+        .iter()
+        .filter(|s| !segments.contains_key(s) && !Segment::REQUIRED.contains(s))
+        .copied()
+        .collect();
     let mapped = bones
         .iter()
         .enumerate()
-        .map(|(i, b)| BoneMapping { bone: i, name: b.name.clone(), segment: seg_of[i], primary: seg_of[i].is_some_and(|s| segments.get(&s) == Some(&i)) })
+        .map(|(i, b)| BoneMapping {
+            bone: i,
+            name: b.name.clone(),
+            segment: seg_of[i],
+            primary: seg_of[i].is_some_and(|s| segments.get(&s) == Some(&i)),
+        })
         .collect();
-    Ok(HumanoidMap { bones: mapped, segments, missing_optional })
+    Ok(HumanoidMap {
+        bones: mapped,
+        segments,
+        missing_optional,
+    })
 }
 
 #[cfg(test)]
@@ -437,7 +498,13 @@ mod tests {
     use super::*;
 
     fn chain(names: &[&str]) -> Vec<Bone> {
-        names.iter().map(|n| Bone { name: n.to_string(), parent: None }).collect()
+        names
+            .iter()
+            .map(|n| Bone {
+                name: n.to_string(),
+                parent: None,
+            })
+            .collect()
     }
 
     #[test]
@@ -471,7 +538,18 @@ mod tests {
         // 3dsMax CMU style: LeftShoulder is the upper arm when LeftCollar exists.
         let m = map_humanoid(
             "t",
-            &chain(&["Hips", "LeftHip", "LeftKnee", "LeftAnkle", "RightHip", "RightKnee", "RightAnkle", "Chest", "LeftCollar", "LeftShoulder"]),
+            &chain(&[
+                "Hips",
+                "LeftHip",
+                "LeftKnee",
+                "LeftAnkle",
+                "RightHip",
+                "RightKnee",
+                "RightAnkle",
+                "Chest",
+                "LeftCollar",
+                "LeftShoulder",
+            ]),
         )
         .unwrap();
         assert_eq!(m.bone(Segment::LeftUpperArm), Some(9));
@@ -480,9 +558,23 @@ mod tests {
 
     #[test]
     fn missing_thighs_is_an_error() {
-        let e = map_humanoid("rig.glb", &chain(&["Hips", "Spine", "LeftLeg", "RightLeg", "LeftFoot", "RightFoot"])).unwrap_err();
+        let e = map_humanoid(
+            "rig.glb",
+            &chain(&[
+                "Hips",
+                "Spine",
+                "LeftLeg",
+                "RightLeg",
+                "LeftFoot",
+                "RightFoot",
+            ]),
+        )
+        .unwrap_err();
         assert_eq!(e.source, "rig.glb");
-        assert!(e.message.contains("left_thigh") && e.message.contains("right_thigh"), "{e}");
+        assert!(
+            e.message.contains("left_thigh") && e.message.contains("right_thigh"),
+            "{e}"
+        );
         assert!(!e.message.contains("left_shank,"), "{e}");
     }
 }

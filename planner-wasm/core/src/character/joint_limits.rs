@@ -137,7 +137,8 @@ pub fn velocity_limit(segment: Segment) -> f64 {
         LeftThigh | RightThigh => 12.0,
         LeftShank | RightShank => 16.0,
         LeftFoot | RightFoot | LeftToe | RightToe => 12.0,
-        LeftUpperArm | RightUpperArm | LeftForearm | RightForearm | LeftHand | RightHand | LeftFingers | RightFingers => 15.0,
+        LeftUpperArm | RightUpperArm | LeftForearm | RightForearm | LeftHand | RightHand
+        | LeftFingers | RightFingers => 15.0,
         LeftClavicle | RightClavicle => 5.0,
         Spine | Chest => 6.0,
         Neck | Head => 8.0,
@@ -175,15 +176,34 @@ pub fn effort_per_kg(segment: Segment, motion: Motion) -> f64 {
 }
 
 fn flexion_reversed(segment: Segment) -> bool {
-    matches!(segment, Segment::LeftShank | Segment::RightShank | Segment::Spine | Segment::Chest | Segment::Neck | Segment::Head)
+    matches!(
+        segment,
+        Segment::LeftShank
+            | Segment::RightShank
+            | Segment::Spine
+            | Segment::Chest
+            | Segment::Neck
+            | Segment::Head
+    )
 }
 
 /// Classifies a joint axis `axis` (world, at q = 0) of `segment`, whose bind direction is `long`
 /// (unit, proximal → distal), for a character with unit `right`, `forward`, `up` directions.
-pub fn classify_axis(segment: Segment, axis: DVec3, long: DVec3, right: DVec3, forward: DVec3, up: DVec3) -> AxisClass {
+pub fn classify_axis(
+    segment: Segment,
+    axis: DVec3,
+    long: DVec3,
+    right: DVec3,
+    forward: DVec3,
+    up: DVec3,
+) -> AxisClass {
     let a = axis.normalize_or_zero();
     let l = long.normalize_or(up);
-    let mirror = if segment.side() == Side::Right { -1.0 } else { 1.0 };
+    let mirror = if segment.side() == Side::Right {
+        -1.0
+    } else {
+        1.0
+    };
     let axial = a.dot(l);
     let m = a.cross(l);
     let mut d = right.cross(l);
@@ -198,12 +218,25 @@ pub fn classify_axis(segment: Segment, axis: DVec3, long: DVec3, right: DVec3, f
     let lat = lat.normalize() * mirror;
     let (md, ml) = (m.dot(d), m.dot(lat));
     if axial.abs() >= md.abs().max(ml.abs()) {
-        AxisClass { motion: Motion::Axial, sign: axial.signum() * mirror }
+        AxisClass {
+            motion: Motion::Axial,
+            sign: axial.signum() * mirror,
+        }
     } else if md.abs() >= ml.abs() {
-        let s = if flexion_reversed(segment) { -md.signum() } else { md.signum() };
-        AxisClass { motion: Motion::Flexion, sign: s }
+        let s = if flexion_reversed(segment) {
+            -md.signum()
+        } else {
+            md.signum()
+        };
+        AxisClass {
+            motion: Motion::Flexion,
+            sign: s,
+        }
     } else {
-        AxisClass { motion: Motion::Lateral, sign: ml.signum() }
+        AxisClass {
+            motion: Motion::Lateral,
+            sign: ml.signum(),
+        }
     }
 }
 
@@ -219,11 +252,22 @@ pub fn shoulder_bind_abduction(long: DVec3, right: DVec3, up: DVec3, side: Side)
 /// `share` (the number of joints sharing the motion, e.g. spine joints), shifted by
 /// `bind_offset_deg` (the bind pose's anatomical angle of that motion), mapped through the axis
 /// sign. Returns (lower, upper); (-inf, inf) for the pelvis.
-pub fn position_limits(segment: Segment, class: AxisClass, share: usize, bind_offset_deg: f64) -> (f64, f64) {
-    let Some((lo, hi)) = rom_degrees(segment, class.motion) else { return (f64::NEG_INFINITY, f64::INFINITY) };
+pub fn position_limits(
+    segment: Segment,
+    class: AxisClass,
+    share: usize,
+    bind_offset_deg: f64,
+) -> (f64, f64) {
+    let Some((lo, hi)) = rom_degrees(segment, class.motion) else {
+        return (f64::NEG_INFINITY, f64::INFINITY);
+    };
     let n = share.max(1) as f64;
     let (lo, hi) = (lo / n - bind_offset_deg, hi / n - bind_offset_deg);
-    let (a, b) = if class.sign >= 0.0 { (lo, hi) } else { (-hi, -lo) };
+    let (a, b) = if class.sign >= 0.0 {
+        (lo, hi)
+    } else {
+        (-hi, -lo)
+    };
     (a.to_radians(), b.to_radians())
 }
 
@@ -236,21 +280,63 @@ mod tests {
         let (r, f, u) = (DVec3::X, DVec3::Y, DVec3::Z);
         // Left knee flexion is negative about +x (the URDF's own limit is [-2.4, 0]).
         let c = classify_axis(Segment::LeftShank, DVec3::X, -u, r, f, u);
-        assert_eq!(c, AxisClass { motion: Motion::Flexion, sign: -1.0 });
+        assert_eq!(
+            c,
+            AxisClass {
+                motion: Motion::Flexion,
+                sign: -1.0
+            }
+        );
         let (lo, hi) = position_limits(Segment::LeftShank, c, 1, 0.0);
         assert!((lo + 135f64.to_radians()).abs() < 1e-12 && (hi - 5f64.to_radians()).abs() < 1e-12);
         // Elbow flexion positive about +x (URDF [0, 3.14]).
-        assert_eq!(classify_axis(Segment::LeftForearm, DVec3::X, -u, r, f, u).sign, 1.0);
+        assert_eq!(
+            classify_axis(Segment::LeftForearm, DVec3::X, -u, r, f, u).sign,
+            1.0
+        );
         // Hip: y is abduction, +y abducts the left leg (moves it to -x, the left side).
-        assert_eq!(classify_axis(Segment::LeftThigh, DVec3::Y, -u, r, f, u), AxisClass { motion: Motion::Lateral, sign: 1.0 });
-        assert_eq!(classify_axis(Segment::RightThigh, DVec3::Y, -u, r, f, u), AxisClass { motion: Motion::Lateral, sign: -1.0 });
+        assert_eq!(
+            classify_axis(Segment::LeftThigh, DVec3::Y, -u, r, f, u),
+            AxisClass {
+                motion: Motion::Lateral,
+                sign: 1.0
+            }
+        );
+        assert_eq!(
+            classify_axis(Segment::RightThigh, DVec3::Y, -u, r, f, u),
+            AxisClass {
+                motion: Motion::Lateral,
+                sign: -1.0
+            }
+        );
         // Hip z is rotation; +z turns the left toes outward = external: sign -1.
-        assert_eq!(classify_axis(Segment::LeftThigh, DVec3::Z, -u, r, f, u), AxisClass { motion: Motion::Axial, sign: -1.0 });
+        assert_eq!(
+            classify_axis(Segment::LeftThigh, DVec3::Z, -u, r, f, u),
+            AxisClass {
+                motion: Motion::Axial,
+                sign: -1.0
+            }
+        );
         // Foot: x is dorsiflexion (+x lifts toes along +y), y is inversion/eversion.
-        assert_eq!(classify_axis(Segment::LeftFoot, DVec3::X, f, r, f, u), AxisClass { motion: Motion::Flexion, sign: 1.0 });
-        assert_eq!(classify_axis(Segment::LeftFoot, DVec3::Y, f, r, f, u).motion, Motion::Axial);
+        assert_eq!(
+            classify_axis(Segment::LeftFoot, DVec3::X, f, r, f, u),
+            AxisClass {
+                motion: Motion::Flexion,
+                sign: 1.0
+            }
+        );
+        assert_eq!(
+            classify_axis(Segment::LeftFoot, DVec3::Y, f, r, f, u).motion,
+            Motion::Axial
+        );
         // Trunk: +x bends backward (extension).
-        assert_eq!(classify_axis(Segment::Chest, DVec3::X, u, r, f, u), AxisClass { motion: Motion::Flexion, sign: -1.0 });
+        assert_eq!(
+            classify_axis(Segment::Chest, DVec3::X, u, r, f, u),
+            AxisClass {
+                motion: Motion::Flexion,
+                sign: -1.0
+            }
+        );
         assert!((shoulder_bind_abduction(-r, r, u, Side::Left) - 90.0).abs() < 1e-9);
     }
 }

@@ -3,8 +3,8 @@
 
 pub mod anthropometry;
 pub mod assemble;
+pub mod from_bvh;
+pub mod from_gltf;
 pub mod humanoid;
 pub mod joint_limits;
 pub mod rocketbox;
-pub mod from_bvh;
-pub mod from_gltf;

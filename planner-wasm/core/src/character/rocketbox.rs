@@ -30,22 +30,72 @@ use super::assemble::{chain_to, check_model, dress, forward_kinematics, BodyOpti
 use super::humanoid::{map_humanoid, segment_of, Bone, Segment};
 use crate::error::{Error, Result};
 use crate::io::urdf::{parse_urdf, UrdfJointType};
-use crate::model::{EndEffector, Frame, Inertia, Joint, JointKind, JointLimits, Limb, Model, Provenance, RootInfo};
+use crate::model::{
+    EndEffector, Frame, Inertia, Joint, JointKind, JointLimits, Limb, Model, Provenance, RootInfo,
+};
 
 /// The 60 column names of the ITOMP pose files, in their HIERARCHY order.
 pub const ROCKETBOX_POSE_COLUMNS: [&str; 60] = [
-    "base_prismatic_joint_x", "base_prismatic_joint_y", "base_prismatic_joint_z", "base_revolute_joint_z", "base_revolute_joint_y",
-    "base_revolute_joint_x", "torso_z_joint", "torso_y_joint", "torso_x_joint", "head_z_joint", "head_y_joint", "head_x_joint",
-    "upper_left_specula_joint", "upper_left_arm_z_joint", "upper_left_arm_y_joint", "upper_left_arm_x_joint", "lower_left_arm_joint",
-    "left_hand_z_joint", "left_hand_y_joint", "left_hand_x_joint", "left_hand_endeffector_joint", "left_hand_cp_1_joint",
-    "left_hand_cp_2_joint", "left_hand_cp_3_joint", "left_hand_cp_4_joint", "upper_right_specula_joint", "upper_right_arm_z_joint",
-    "upper_right_arm_y_joint", "upper_right_arm_x_joint", "lower_right_arm_joint", "right_hand_z_joint", "right_hand_y_joint",
-    "right_hand_x_joint", "right_hand_endeffector_joint", "right_hand_cp_1_joint", "right_hand_cp_2_joint", "right_hand_cp_3_joint",
-    "right_hand_cp_4_joint", "upper_left_leg_z_joint", "upper_left_leg_y_joint", "upper_left_leg_x_joint", "lower_left_leg_joint",
-    "left_foot_z_joint", "left_foot_y_joint", "left_foot_x_joint", "left_foot_cp_1_joint", "left_foot_cp_2_joint",
-    "left_foot_cp_3_joint", "left_foot_cp_4_joint", "upper_right_leg_z_joint", "upper_right_leg_y_joint", "upper_right_leg_x_joint",
-    "lower_right_leg_joint", "right_foot_z_joint", "right_foot_y_joint", "right_foot_x_joint", "right_foot_cp_1_joint",
-    "right_foot_cp_2_joint", "right_foot_cp_3_joint", "right_foot_cp_4_joint",
+    "base_prismatic_joint_x",
+    "base_prismatic_joint_y",
+    "base_prismatic_joint_z",
+    "base_revolute_joint_z",
+    "base_revolute_joint_y",
+    "base_revolute_joint_x",
+    "torso_z_joint",
+    "torso_y_joint",
+    "torso_x_joint",
+    "head_z_joint",
+    "head_y_joint",
+    "head_x_joint",
+    "upper_left_specula_joint",
+    "upper_left_arm_z_joint",
+    "upper_left_arm_y_joint",
+    "upper_left_arm_x_joint",
+    "lower_left_arm_joint",
+    "left_hand_z_joint",
+    "left_hand_y_joint",
+    "left_hand_x_joint",
+    "left_hand_endeffector_joint",
+    "left_hand_cp_1_joint",
+    "left_hand_cp_2_joint",
+    "left_hand_cp_3_joint",
+    "left_hand_cp_4_joint",
+    "upper_right_specula_joint",
+    "upper_right_arm_z_joint",
+    "upper_right_arm_y_joint",
+    "upper_right_arm_x_joint",
+    "lower_right_arm_joint",
+    "right_hand_z_joint",
+    "right_hand_y_joint",
+    "right_hand_x_joint",
+    "right_hand_endeffector_joint",
+    "right_hand_cp_1_joint",
+    "right_hand_cp_2_joint",
+    "right_hand_cp_3_joint",
+    "right_hand_cp_4_joint",
+    "upper_left_leg_z_joint",
+    "upper_left_leg_y_joint",
+    "upper_left_leg_x_joint",
+    "lower_left_leg_joint",
+    "left_foot_z_joint",
+    "left_foot_y_joint",
+    "left_foot_x_joint",
+    "left_foot_cp_1_joint",
+    "left_foot_cp_2_joint",
+    "left_foot_cp_3_joint",
+    "left_foot_cp_4_joint",
+    "upper_right_leg_z_joint",
+    "upper_right_leg_y_joint",
+    "upper_right_leg_x_joint",
+    "lower_right_leg_joint",
+    "right_foot_z_joint",
+    "right_foot_y_joint",
+    "right_foot_x_joint",
+    "right_foot_cp_1_joint",
+    "right_foot_cp_2_joint",
+    "right_foot_cp_3_joint",
+    "right_foot_cp_4_joint",
 ];
 
 /// Options of [`build_rocketbox`].
@@ -63,7 +113,11 @@ pub struct RocketboxOptions {
 
 impl Default for RocketboxOptions {
     fn default() -> Self {
-        RocketboxOptions { body: BodyOptions::default(), keep_specula: true, capsule_stature: 1.75 }
+        RocketboxOptions {
+            body: BodyOptions::default(),
+            keep_specula: true,
+            capsule_stature: 1.75,
+        }
     }
 }
 
@@ -82,17 +136,28 @@ pub fn build_rocketbox(text: &str, file: &str, opts: &RocketboxOptions) -> Resul
     for &ji in &order {
         let uj = &urdf.joints[ji];
         let loc = format!("joint '{}' (line {})", uj.name, uj.line);
-        let (pc, pose) = carrier[uj.parent].ok_or_else(|| Error::new(file, &loc, "parent link is not connected to the root"))?;
+        let (pc, pose) = carrier[uj.parent]
+            .ok_or_else(|| Error::new(file, &loc, "parent link is not connected to the root"))?;
         let range = uj.limit.and_then(|l| Some(l.upper? - l.lower?));
         let is_specula = uj.name.contains("specula");
         let movable = match uj.kind {
             UrdfJointType::Fixed => false,
-            UrdfJointType::Floating => return Err(Error::new(file, &loc, "floating joints are not supported; the root is the base_* chain")),
+            UrdfJointType::Floating => {
+                return Err(Error::new(
+                    file,
+                    &loc,
+                    "floating joints are not supported; the root is the base_* chain",
+                ))
+            }
             UrdfJointType::Revolute | UrdfJointType::Prismatic => range.is_none_or(|r| r > 0.002),
             UrdfJointType::Continuous => !is_specula || opts.keep_specula,
         };
         if movable {
-            let kind = if uj.kind == UrdfJointType::Prismatic { JointKind::Prismatic } else { JointKind::Revolute };
+            let kind = if uj.kind == UrdfJointType::Prismatic {
+                JointKind::Prismatic
+            } else {
+                JointKind::Revolute
+            };
             joints.push(Joint {
                 name: uj.name.clone(),
                 parent: pc,
@@ -109,40 +174,98 @@ pub fn build_rocketbox(text: &str, file: &str, opts: &RocketboxOptions) -> Resul
             carrier[uj.child] = Some((pc, pose * uj.origin));
         }
         let (cj, cpose) = carrier[uj.child].unwrap_or((None, DAffine3::IDENTITY));
-        let Some(cj) = cj else { return Err(Error::new(file, &loc, "a fixed joint attached to the world is not supported")) };
-        frames.push(Frame { name: urdf.links[uj.child].name.clone(), joint: cj, placement: cpose });
+        let Some(cj) = cj else {
+            return Err(Error::new(
+                file,
+                &loc,
+                "a fixed joint attached to the world is not supported",
+            ));
+        };
+        frames.push(Frame {
+            name: urdf.links[uj.child].name.clone(),
+            joint: cj,
+            placement: cpose,
+        });
         link_frame[uj.child] = Some(frames.len() - 1);
     }
-    let need_in = |joints: &[Joint], name: &str| joints.iter().position(|j| j.name == name).ok_or_else(|| Error::new(file, format!("joint '{name}'"), "missing: not the Rocketbox ITOMP character"));
-    let base = ["base_prismatic_joint_x", "base_prismatic_joint_y", "base_prismatic_joint_z", "base_revolute_joint_x", "base_revolute_joint_y", "base_revolute_joint_z"];
+    let need_in = |joints: &[Joint], name: &str| {
+        joints.iter().position(|j| j.name == name).ok_or_else(|| {
+            Error::new(
+                file,
+                format!("joint '{name}'"),
+                "missing: not the Rocketbox ITOMP character",
+            )
+        })
+    };
+    let base = [
+        "base_prismatic_joint_x",
+        "base_prismatic_joint_y",
+        "base_prismatic_joint_z",
+        "base_revolute_joint_x",
+        "base_revolute_joint_y",
+        "base_revolute_joint_z",
+    ];
     let mut base_idx = [0usize; 6];
     for (k, n) in base.iter().enumerate() {
         base_idx[k] = need_in(&joints, n)?;
         if base_idx[k] != k {
-            return Err(Error::new(file, format!("joint '{n}'"), "the floating base must be the first six joints"));
+            return Err(Error::new(
+                file,
+                format!("joint '{n}'"),
+                "the floating base must be the first six joints",
+            ));
         }
     }
-    let labels: Vec<Option<Segment>> = joints.iter().enumerate().map(|(i, j)| if i < 6 { Some(Segment::Pelvis) } else { segment_of(&j.name) }).collect();
-    let bones: Vec<Bone> = std::iter::once(Bone { name: "pelvis_link".into(), parent: None })
-        .chain(joints.iter().skip(6).map(|j| Bone { name: j.name.clone(), parent: Some(j.parent.map_or(0, |p| p.saturating_sub(5))) }))
+    let labels: Vec<Option<Segment>> = joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            if i < 6 {
+                Some(Segment::Pelvis)
+            } else {
+                segment_of(&j.name)
+            }
+        })
         .collect();
+    let bones: Vec<Bone> = std::iter::once(Bone {
+        name: "pelvis_link".into(),
+        parent: None,
+    })
+    .chain(joints.iter().skip(6).map(|j| Bone {
+        name: j.name.clone(),
+        parent: Some(j.parent.map_or(0, |p| p.saturating_sub(5))),
+    }))
+    .collect();
     let map = map_humanoid(file, &bones)?;
     let mut model = Model {
-        name: if urdf.name.is_empty() { "rocketbox_male".into() } else { urdf.name.clone() },
+        name: if urdf.name.is_empty() {
+            "rocketbox_male".into()
+        } else {
+            urdf.name.clone()
+        },
         joints,
         frames,
         end_effectors: Vec::new(),
         capsules: Vec::new(),
         self_collision_exclusions: Vec::new(),
         payloads: Vec::new(),
-        root: RootInfo { translation: [0, 1, 2], rotation: [3, 4, 5], root_link: 5 },
+        root: RootInfo {
+            translation: [0, 1, 2],
+            rotation: [3, 4, 5],
+            root_link: 5,
+        },
         gravity: DVec3::new(0.0, 0.0, -9.81),
-        provenance: Provenance { source: file.to_string(), notes },
+        provenance: Provenance {
+            source: file.to_string(),
+            notes,
+        },
     };
     let world = forward_kinematics(&model.joints, &[]);
     let need = |name: &str| need_in(&model.joints, name);
     let frame_world = |name: &str| -> Result<DAffine3> {
-        let f = model.frame_index(name).ok_or_else(|| Error::new(file, format!("link '{name}'"), "missing"))?;
+        let f = model
+            .frame_index(name)
+            .ok_or_else(|| Error::new(file, format!("link '{name}'"), "missing"))?;
         let f = &model.frames[f];
         Ok(world[f.joint] * f.placement)
     };
@@ -165,7 +288,12 @@ pub fn build_rocketbox(text: &str, file: &str, opts: &RocketboxOptions) -> Resul
         let h = format!("{side}_hand");
         let wrist = jw(&format!("{side}_hand_z_joint"))?;
         let tip = (cp(&h, 1)? + cp(&h, 2)?) * 0.5;
-        arm[s] = [jw(&format!("upper_{side}_arm_z_joint"))?, jw(&format!("lower_{side}_arm_joint"))?, wrist, wrist.lerp(tip, 0.5)];
+        arm[s] = [
+            jw(&format!("upper_{side}_arm_z_joint"))?,
+            jw(&format!("lower_{side}_arm_joint"))?,
+            wrist,
+            wrist.lerp(tip, 0.5),
+        ];
     }
     let (right, forward, up) = Landmarks::axes_from_hips(lm_legs[0][0], lm_legs[1][0]);
     let lm = Landmarks {
@@ -189,25 +317,52 @@ pub fn build_rocketbox(text: &str, file: &str, opts: &RocketboxOptions) -> Resul
         }
     }
     // End-effectors from the URDF patches.
-    for (limb, ee) in [(Limb::LeftFoot, "left_foot"), (Limb::RightFoot, "right_foot"), (Limb::LeftHand, "left_hand"), (Limb::RightHand, "right_hand")] {
+    for (limb, ee) in [
+        (Limb::LeftFoot, "left_foot"),
+        (Limb::RightFoot, "right_foot"),
+        (Limb::LeftHand, "left_hand"),
+        (Limb::RightHand, "right_hand"),
+    ] {
         let link = format!("{ee}_endeffector_link");
-        let fi = model.frame_index(&link).ok_or_else(|| Error::new(file, format!("link '{link}'"), "missing end-effector link"))?;
+        let fi = model.frame_index(&link).ok_or_else(|| {
+            Error::new(file, format!("link '{link}'"), "missing end-effector link")
+        })?;
         let patch_inv = model.frames[fi].placement.inverse();
         let mut pts = Vec::new();
         for k in 1..=4 {
             let name = format!("{ee}_cp_{k}_link");
-            let ci = model.frame_index(&name).ok_or_else(|| Error::new(file, format!("link '{name}'"), "missing contact point"))?;
+            let ci = model.frame_index(&name).ok_or_else(|| {
+                Error::new(file, format!("link '{name}'"), "missing contact point")
+            })?;
             if model.frames[ci].joint != model.frames[fi].joint {
-                return Err(Error::new(file, format!("link '{name}'"), "contact point is not on the end-effector's body"));
+                return Err(Error::new(
+                    file,
+                    format!("link '{name}'"),
+                    "contact point is not on the end-effector's body",
+                ));
             }
             let p = (patch_inv * model.frames[ci].placement).translation;
             if p.z.abs() > 1e-9 {
-                return Err(Error::new(file, format!("link '{name}'"), format!("contact point is not in the z = 0 plane of {link} (z = {})", p.z)));
+                return Err(Error::new(
+                    file,
+                    format!("link '{name}'"),
+                    format!(
+                        "contact point is not in the z = 0 plane of {link} (z = {})",
+                        p.z
+                    ),
+                ));
             }
             pts.push(p);
         }
         let chain = chain_to(&model, model.frames[fi].joint);
-        model.end_effectors.push(EndEffector { name: ee.to_string(), limb, frame: fi, contact_points: pts, normal: DVec3::new(0.0, 0.0, -1.0), chain });
+        model.end_effectors.push(EndEffector {
+            name: ee.to_string(),
+            limb,
+            frame: fi,
+            contact_points: pts,
+            normal: DVec3::new(0.0, 0.0, -1.0),
+            chain,
+        });
     }
     let _ = link_frame;
     let dof = model.nv();
@@ -216,8 +371,18 @@ pub fn build_rocketbox(text: &str, file: &str, opts: &RocketboxOptions) -> Resul
         dof - 6,
         if opts.keep_specula { "kept (shoulder girdle, ±15°)" } else { "made frames" }
     ));
-    model.provenance.notes.push(format!("URDF masses replaced: they summed to {:.2} kg", urdf.links.iter().filter_map(|l| l.inertial.map(|i| i.mass)).sum::<f64>()));
-    model.provenance.notes.extend(map.report_lines().into_iter().filter(|l| l.starts_with("optional")));
+    model.provenance.notes.push(format!(
+        "URDF masses replaced: they summed to {:.2} kg",
+        urdf.links
+            .iter()
+            .filter_map(|l| l.inertial.map(|i| i.mass))
+            .sum::<f64>()
+    ));
+    model.provenance.notes.extend(
+        map.report_lines()
+            .into_iter()
+            .filter(|l| l.starts_with("optional")),
+    );
     check_model(&model).map_err(|m| Error::new(file, "model", m))?;
     Ok(model)
 }
@@ -226,7 +391,10 @@ pub fn build_rocketbox(text: &str, file: &str, opts: &RocketboxOptions) -> Resul
 /// `None` for a column that became a frame (it must be 0). The three root rotation columns map to
 /// the joints of the same name, but their values must not be copied by name: see [`pose_to_q`].
 pub fn rocketbox_column_map(model: &Model) -> Vec<Option<usize>> {
-    ROCKETBOX_POSE_COLUMNS.iter().map(|c| model.joint_index(c)).collect()
+    ROCKETBOX_POSE_COLUMNS
+        .iter()
+        .map(|c| model.joint_index(c))
+        .collect()
 }
 
 /// The Poise configuration (length `model.nv()`) of one pose line of the ITOMP files, given the
@@ -239,7 +407,15 @@ pub fn rocketbox_column_map(model: &Model) -> Vec<Option<usize>> {
 pub fn pose_to_q(model: &Model, values: &[f64], source: &str, pose: usize) -> Result<Vec<f64>> {
     let loc = format!("pose {pose}");
     if values.len() != ROCKETBOX_POSE_COLUMNS.len() {
-        return Err(Error::new(source, loc, format!("{} values, expected {}", values.len(), ROCKETBOX_POSE_COLUMNS.len())));
+        return Err(Error::new(
+            source,
+            loc,
+            format!(
+                "{} values, expected {}",
+                values.len(),
+                ROCKETBOX_POSE_COLUMNS.len()
+            ),
+        ));
     }
     let map = rocketbox_column_map(model);
     let mut q = vec![0.0; model.nv()];
@@ -247,11 +423,23 @@ pub fn pose_to_q(model: &Model, values: &[f64], source: &str, pose: usize) -> Re
         match j {
             Some(j) if *j >= 6 => q[*j] = values[c],
             Some(_) => {}
-            None if values[c].abs() > 1e-9 => return Err(Error::new(source, &loc, format!("column '{name}' is fixed in the model but holds {}", values[c]))),
+            None if values[c].abs() > 1e-9 => {
+                return Err(Error::new(
+                    source,
+                    &loc,
+                    format!(
+                        "column '{name}' is fixed in the model but holds {}",
+                        values[c]
+                    ),
+                ))
+            }
             None => {}
         }
     }
-    let z0 = model.joints[model.root.translation[0]].placement.translation.z;
+    let z0 = model.joints[model.root.translation[0]]
+        .placement
+        .translation
+        .z;
     q[model.root.translation[0]] = values[0];
     q[model.root.translation[1]] = values[1];
     q[model.root.translation[2]] = values[2] - z0;

@@ -43,7 +43,10 @@ impl Channel {
     }
     /// True for a rotation channel.
     pub fn is_rotation(self) -> bool {
-        matches!(self, Channel::Xrotation | Channel::Yrotation | Channel::Zrotation)
+        matches!(
+            self,
+            Channel::Xrotation | Channel::Yrotation | Channel::Zrotation
+        )
     }
 }
 
@@ -126,7 +129,11 @@ impl<'a> Tokens<'a> {
     fn next(&mut self, what: &str) -> Result<(usize, &'a str)> {
         let t = self.toks.get(self.pos).copied().ok_or_else(|| {
             let line = self.toks.last().map_or(0, |t| t.0);
-            Error::new(self.file, format!("line {line}"), format!("file ends inside the HIERARCHY (expected {what})"))
+            Error::new(
+                self.file,
+                format!("line {line}"),
+                format!("file ends inside the HIERARCHY (expected {what})"),
+            )
         })?;
         self.pos += 1;
         Ok(t)
@@ -134,7 +141,11 @@ impl<'a> Tokens<'a> {
     fn expect(&mut self, want: &str) -> Result<usize> {
         let (l, t) = self.next(want)?;
         if t != want {
-            return Err(Error::new(self.file, format!("line {l}"), format!("expected '{want}', found '{t}'")));
+            return Err(Error::new(
+                self.file,
+                format!("line {l}"),
+                format!("expected '{want}', found '{t}'"),
+            ));
         }
         Ok(l)
     }
@@ -142,18 +153,29 @@ impl<'a> Tokens<'a> {
         let (l, t) = self.next(what)?;
         match t.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(Error::new(self.file, format!("line {l}"), format!("'{t}' is not a finite number ({what})"))),
+            _ => Err(Error::new(
+                self.file,
+                format!("line {l}"),
+                format!("'{t}' is not a finite number ({what})"),
+            )),
         }
     }
     fn vec3(&mut self, what: &str) -> Result<DVec3> {
-        Ok(DVec3::new(self.number(what)?, self.number(what)?, self.number(what)?))
+        Ok(DVec3::new(
+            self.number(what)?,
+            self.number(what)?,
+            self.number(what)?,
+        ))
     }
 }
 
 /// Parses BVH text. `file` names it in errors.
 pub fn parse_bvh(text: &str, file: &str) -> Result<Bvh> {
     let all_lines: Vec<&str> = text.lines().collect();
-    let motion_line = all_lines.iter().position(|l| l.trim() == "MOTION").ok_or_else(|| Error::new(file, "", "no MOTION section (truncated file?)"))?;
+    let motion_line = all_lines
+        .iter()
+        .position(|l| l.trim() == "MOTION")
+        .ok_or_else(|| Error::new(file, "", "no MOTION section (truncated file?)"))?;
     let mut toks = Vec::new();
     for (i, l) in all_lines[..motion_line].iter().enumerate() {
         for t in l.split_whitespace() {
@@ -164,7 +186,11 @@ pub fn parse_bvh(text: &str, file: &str) -> Result<Bvh> {
     tk.expect("HIERARCHY")?;
     let (l, root) = tk.next("ROOT")?;
     if root != "ROOT" {
-        return Err(Error::new(file, format!("line {l}"), format!("expected ROOT, found '{root}'")));
+        return Err(Error::new(
+            file,
+            format!("line {l}"),
+            format!("expected ROOT, found '{root}'"),
+        ));
     }
     let mut joints: Vec<BvhJoint> = Vec::new();
     let mut channel_count = 0;
@@ -175,10 +201,18 @@ pub fn parse_bvh(text: &str, file: &str) -> Result<Bvh> {
         if let Some((line, _)) = pending.take() {
             let (_, name) = tk.next("joint name")?;
             if joints.len() >= MAX_BVH_JOINTS {
-                return Err(Error::new(file, format!("line {line}"), format!("more than {MAX_BVH_JOINTS} joints")));
+                return Err(Error::new(
+                    file,
+                    format!("line {line}"),
+                    format!("more than {MAX_BVH_JOINTS} joints"),
+                ));
             }
             if joints.iter().any(|j| j.name == name) {
-                return Err(Error::new(file, format!("line {line}"), format!("joint '{name}' is defined twice")));
+                return Err(Error::new(
+                    file,
+                    format!("line {line}"),
+                    format!("joint '{name}' is defined twice"),
+                ));
             }
             tk.expect("{")?;
             tk.expect("OFFSET")?;
@@ -186,7 +220,11 @@ pub fn parse_bvh(text: &str, file: &str) -> Result<Bvh> {
             let cl = tk.expect("CHANNELS")?;
             let n = tk.number("channel count")?;
             if !(0.0..=6.0).contains(&n) || n.fract() != 0.0 {
-                return Err(Error::new(file, format!("line {cl}"), format!("joint '{name}': channel count {n} is not 0..6")));
+                return Err(Error::new(
+                    file,
+                    format!("line {cl}"),
+                    format!("joint '{name}': channel count {n} is not 0..6"),
+                ));
             }
             let mut channels = Vec::new();
             for _ in 0..n as usize {
@@ -198,11 +236,25 @@ pub fn parse_bvh(text: &str, file: &str) -> Result<Bvh> {
                     "Xrotation" => Channel::Xrotation,
                     "Yrotation" => Channel::Yrotation,
                     "Zrotation" => Channel::Zrotation,
-                    _ => return Err(Error::new(file, format!("line {l}"), format!("joint '{name}': unknown channel '{c}'"))),
+                    _ => {
+                        return Err(Error::new(
+                            file,
+                            format!("line {l}"),
+                            format!("joint '{name}': unknown channel '{c}'"),
+                        ))
+                    }
                 });
             }
             let parent = stack.iter().rev().find_map(|s| *s);
-            joints.push(BvhJoint { name: name.to_string(), parent, offset, first_channel: channel_count, channels, end_sites: Vec::new(), line });
+            joints.push(BvhJoint {
+                name: name.to_string(),
+                parent,
+                offset,
+                first_channel: channel_count,
+                channels,
+                end_sites: Vec::new(),
+                line,
+            });
             channel_count += n as usize;
             stack.push(Some(joints.len() - 1));
             continue;
@@ -226,51 +278,120 @@ pub fn parse_bvh(text: &str, file: &str) -> Result<Bvh> {
             "}" => {
                 stack.pop();
             }
-            _ => return Err(Error::new(file, format!("line {l}"), format!("expected JOINT, End Site or '}}', found '{t}'"))),
+            _ => {
+                return Err(Error::new(
+                    file,
+                    format!("line {l}"),
+                    format!("expected JOINT, End Site or '}}', found '{t}'"),
+                ))
+            }
         }
     }
     if tk.pos < tk.toks.len() {
         let (l, t) = tk.toks[tk.pos];
-        return Err(Error::new(file, format!("line {l}"), format!("unexpected '{t}' after the ROOT block")));
+        return Err(Error::new(
+            file,
+            format!("line {l}"),
+            format!("unexpected '{t}' after the ROOT block"),
+        ));
     }
     // MOTION.
-    let mut rest = all_lines.iter().enumerate().skip(motion_line + 1).map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty());
-    let (fl, frames_line) = rest.next().ok_or_else(|| Error::new(file, format!("line {}", motion_line + 1), "missing 'Frames:'"))?;
+    let mut rest = all_lines
+        .iter()
+        .enumerate()
+        .skip(motion_line + 1)
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty());
+    let (fl, frames_line) = rest.next().ok_or_else(|| {
+        Error::new(
+            file,
+            format!("line {}", motion_line + 1),
+            "missing 'Frames:'",
+        )
+    })?;
     let declared: usize = frames_line
         .strip_prefix("Frames:")
         .and_then(|s| s.trim().parse().ok())
-        .ok_or_else(|| Error::new(file, format!("line {fl}"), format!("expected 'Frames: N', found '{frames_line}'")))?;
+        .ok_or_else(|| {
+            Error::new(
+                file,
+                format!("line {fl}"),
+                format!("expected 'Frames: N', found '{frames_line}'"),
+            )
+        })?;
     if declared > MAX_BVH_FRAMES {
-        return Err(Error::new(file, format!("line {fl}"), format!("{declared} frames is more than {MAX_BVH_FRAMES}")));
+        return Err(Error::new(
+            file,
+            format!("line {fl}"),
+            format!("{declared} frames is more than {MAX_BVH_FRAMES}"),
+        ));
     }
-    let (tl, time_line) = rest.next().ok_or_else(|| Error::new(file, format!("line {fl}"), "missing 'Frame Time:'"))?;
+    let (tl, time_line) = rest
+        .next()
+        .ok_or_else(|| Error::new(file, format!("line {fl}"), "missing 'Frame Time:'"))?;
     let frame_time = time_line
         .strip_prefix("Frame Time:")
         .and_then(|s| s.trim().parse::<f64>().ok())
         .filter(|t| t.is_finite() && *t > 0.0)
-        .ok_or_else(|| Error::new(file, format!("line {tl}"), format!("expected 'Frame Time: t' with t > 0, found '{time_line}'")))?;
+        .ok_or_else(|| {
+            Error::new(
+                file,
+                format!("line {tl}"),
+                format!("expected 'Frame Time: t' with t > 0, found '{time_line}'"),
+            )
+        })?;
     let mut frames = Vec::with_capacity(declared.min(100_000));
     for (l, line) in rest {
         if frames.len() == declared {
-            return Err(Error::new(file, format!("line {l}"), format!("more frame lines than the {declared} declared")));
+            return Err(Error::new(
+                file,
+                format!("line {l}"),
+                format!("more frame lines than the {declared} declared"),
+            ));
         }
         let vals: Vec<&str> = line.split_whitespace().collect();
         if vals.len() != channel_count {
-            return Err(Error::new(file, format!("line {l}"), format!("frame {} has {} values, expected {channel_count} (one per channel)", frames.len(), vals.len())));
+            return Err(Error::new(
+                file,
+                format!("line {l}"),
+                format!(
+                    "frame {} has {} values, expected {channel_count} (one per channel)",
+                    frames.len(),
+                    vals.len()
+                ),
+            ));
         }
         let mut row = Vec::with_capacity(channel_count);
         for v in vals {
             match v.parse::<f64>() {
                 Ok(x) if x.is_finite() => row.push(x),
-                _ => return Err(Error::new(file, format!("line {l}"), format!("'{v}' is not a finite number"))),
+                _ => {
+                    return Err(Error::new(
+                        file,
+                        format!("line {l}"),
+                        format!("'{v}' is not a finite number"),
+                    ))
+                }
             }
         }
         frames.push(row);
     }
     if frames.len() != declared {
-        return Err(Error::new(file, format!("line {}", all_lines.len()), format!("file holds {} frames, 'Frames:' says {declared} (truncated?)", frames.len())));
+        return Err(Error::new(
+            file,
+            format!("line {}", all_lines.len()),
+            format!(
+                "file holds {} frames, 'Frames:' says {declared} (truncated?)",
+                frames.len()
+            ),
+        ));
     }
-    Ok(Bvh { joints, channel_count, frame_time, frames })
+    Ok(Bvh {
+        joints,
+        channel_count,
+        frame_time,
+        frames,
+    })
 }
 
 #[cfg(test)]
@@ -288,16 +409,35 @@ mod tests {
         // A's rotation (90° about z) does not move A itself but turns its end site to -x.
         let tip = w[1].transform_point3(b.joints[1].end_sites[0]);
         assert!((tip - DVec3::new(0.0, 0.0, 0.0)).length() < 1e-12, "{tip}");
-        assert!((b.world_transforms(1)[1].translation - DVec3::new(2.0, 2.0, 3.0)).length() < 1e-12);
+        assert!(
+            (b.world_transforms(1)[1].translation - DVec3::new(2.0, 2.0, 3.0)).length() < 1e-12
+        );
     }
 
     #[test]
     fn errors_have_lines() {
-        let e = parse_bvh(&SMALL.replace("1 2 3 0 0 0 0 0 0", "1 2 3 0 0 0 0 0"), "short.bvh").unwrap_err();
-        assert_eq!((e.source.as_str(), e.location.as_str()), ("short.bvh", "line 20"));
+        let e = parse_bvh(
+            &SMALL.replace("1 2 3 0 0 0 0 0 0", "1 2 3 0 0 0 0 0"),
+            "short.bvh",
+        )
+        .unwrap_err();
+        assert_eq!(
+            (e.source.as_str(), e.location.as_str()),
+            ("short.bvh", "line 20")
+        );
         assert!(e.message.contains("8 values, expected 9"), "{e}");
-        let e = parse_bvh(&SMALL.replace("Xrotation Yrotation\r\n  End", "Xrotation Wrotation\r\n  End"), "c.bvh").unwrap_err();
-        assert!(e.message.contains("Wrotation") && e.location == "line 9", "{e}");
+        let e = parse_bvh(
+            &SMALL.replace(
+                "Xrotation Yrotation\r\n  End",
+                "Xrotation Wrotation\r\n  End",
+            ),
+            "c.bvh",
+        )
+        .unwrap_err();
+        assert!(
+            e.message.contains("Wrotation") && e.location == "line 9",
+            "{e}"
+        );
         let e = parse_bvh(&SMALL[..60], "cut.bvh").unwrap_err();
         assert!(e.message.contains("MOTION"), "{e}");
         let e = parse_bvh(&SMALL.replace("Frames: 2", "Frames: 3"), "f.bvh").unwrap_err();

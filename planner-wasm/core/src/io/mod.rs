@@ -1,6 +1,6 @@
 //! File formats: URDF in and out, BVH, and the RB-PRM / ITOMP key-pose files.
 
+pub mod bvh;
 pub mod rbprm;
 pub mod urdf;
-pub mod bvh;
 pub mod urdf_export;

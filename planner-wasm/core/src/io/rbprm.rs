@@ -53,28 +53,49 @@ impl PoseFile {
 fn nums(file: &str, line_no: usize, line: &str, want: usize, what: &str) -> Result<Vec<f64>> {
     let toks: Vec<&str> = line.split_whitespace().collect();
     if toks.len() != want {
-        return Err(Error::new(file, format!("line {line_no}"), format!("{what} holds {} values, expected {want}", toks.len())));
+        return Err(Error::new(
+            file,
+            format!("line {line_no}"),
+            format!("{what} holds {} values, expected {want}", toks.len()),
+        ));
     }
     toks.iter()
         .map(|t| match t.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(Error::new(file, format!("line {line_no}"), format!("'{t}' in {what} is not a finite number"))),
+            _ => Err(Error::new(
+                file,
+                format!("line {line_no}"),
+                format!("'{t}' in {what} is not a finite number"),
+            )),
         })
         .collect()
 }
 
 /// Parses a pose file. `file` names it in errors.
 pub fn parse_pose_file(text: &str, file: &str) -> Result<PoseFile> {
-    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty()).peekable();
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty())
+        .peekable();
     match lines.next() {
         Some((_, "HIERARCHY")) => {}
-        Some((n, l)) => return Err(Error::new(file, format!("line {n}"), format!("expected HIERARCHY, found '{l}'"))),
+        Some((n, l)) => {
+            return Err(Error::new(
+                file,
+                format!("line {n}"),
+                format!("expected HIERARCHY, found '{l}'"),
+            ))
+        }
         None => return Err(Error::new(file, "", "file is empty")),
     }
     let mut columns = Vec::new();
     let mut offset = DVec3::ZERO;
     loop {
-        let Some((n, l)) = lines.next() else { return Err(Error::new(file, "HIERARCHY", "file ends before MOTION")) };
+        let Some((n, l)) = lines.next() else {
+            return Err(Error::new(file, "HIERARCHY", "file ends before MOTION"));
+        };
         if l == "MOTION" {
             break;
         }
@@ -84,55 +105,109 @@ pub fn parse_pose_file(text: &str, file: &str) -> Result<PoseFile> {
             continue;
         }
         if l.split_whitespace().count() != 1 {
-            return Err(Error::new(file, format!("line {n}"), format!("expected one joint name, found '{l}'")));
+            return Err(Error::new(
+                file,
+                format!("line {n}"),
+                format!("expected one joint name, found '{l}'"),
+            ));
         }
         if columns.len() >= MAX_COLUMNS {
-            return Err(Error::new(file, format!("line {n}"), format!("more than {MAX_COLUMNS} columns")));
+            return Err(Error::new(
+                file,
+                format!("line {n}"),
+                format!("more than {MAX_COLUMNS} columns"),
+            ));
         }
         columns.push(l.to_string());
     }
     if columns.is_empty() {
         return Err(Error::new(file, "HIERARCHY", "no joint names"));
     }
-    let (n, l) = lines.next().ok_or_else(|| Error::new(file, "MOTION", "missing 'Frames:'"))?;
+    let (n, l) = lines
+        .next()
+        .ok_or_else(|| Error::new(file, "MOTION", "missing 'Frames:'"))?;
     let declared_frames = l
         .strip_prefix("Frames:")
         .and_then(|s| s.trim().parse::<usize>().ok())
-        .ok_or_else(|| Error::new(file, format!("line {n}"), format!("expected 'Frames: N', found '{l}'")))?;
-    let (n, l) = lines.next().ok_or_else(|| Error::new(file, "MOTION", "missing 'Frame Time:'"))?;
+        .ok_or_else(|| {
+            Error::new(
+                file,
+                format!("line {n}"),
+                format!("expected 'Frames: N', found '{l}'"),
+            )
+        })?;
+    let (n, l) = lines
+        .next()
+        .ok_or_else(|| Error::new(file, "MOTION", "missing 'Frame Time:'"))?;
     if !l.starts_with("Frame Time:") {
-        return Err(Error::new(file, format!("line {n}"), format!("expected 'Frame Time:', found '{l}'")));
+        return Err(Error::new(
+            file,
+            format!("line {n}"),
+            format!("expected 'Frame Time:', found '{l}'"),
+        ));
     }
     let mut poses = Vec::new();
     let mut contacts = Vec::new();
     while let Some((n, l)) = lines.next() {
         if let Some(rest) = l.strip_prefix("CONTACT EFFECTORS") {
-            let k: usize = rest.trim().parse().map_err(|_| Error::new(file, format!("line {n}"), format!("bad effector count '{}'", rest.trim())))?;
+            let k: usize = rest.trim().parse().map_err(|_| {
+                Error::new(
+                    file,
+                    format!("line {n}"),
+                    format!("bad effector count '{}'", rest.trim()),
+                )
+            })?;
             if k > 16 {
-                return Err(Error::new(file, format!("line {n}"), format!("{k} contact effectors is more than 16")));
+                return Err(Error::new(
+                    file,
+                    format!("line {n}"),
+                    format!("{k} contact effectors is more than 16"),
+                ));
             }
             for (n, l) in lines.by_ref() {
                 if contacts.len() >= poses.len() {
-                    return Err(Error::new(file, format!("line {n}"), format!("more contact lines than the {} poses", poses.len())));
+                    return Err(Error::new(
+                        file,
+                        format!("line {n}"),
+                        format!("more contact lines than the {} poses", poses.len()),
+                    ));
                 }
                 let v = nums(file, n, l, k * 8, "contact line")?;
                 contacts.push(
                     v.chunks(8)
-                        .map(|c| ContactRecord { active: c[0] != 0.0, position: DVec3::new(c[1], c[2], c[3]), orientation: DQuat::from_xyzw(c[4], c[5], c[6], c[7]) })
+                        .map(|c| ContactRecord {
+                            active: c[0] != 0.0,
+                            position: DVec3::new(c[1], c[2], c[3]),
+                            orientation: DQuat::from_xyzw(c[4], c[5], c[6], c[7]),
+                        })
                         .collect(),
                 );
             }
             if contacts.len() != poses.len() {
-                return Err(Error::new(file, "CONTACT EFFECTORS", format!("{} contact lines for {} poses", contacts.len(), poses.len())));
+                return Err(Error::new(
+                    file,
+                    "CONTACT EFFECTORS",
+                    format!("{} contact lines for {} poses", contacts.len(), poses.len()),
+                ));
             }
             break;
         }
         if poses.len() >= MAX_POSES {
-            return Err(Error::new(file, format!("line {n}"), format!("more than {MAX_POSES} poses")));
+            return Err(Error::new(
+                file,
+                format!("line {n}"),
+                format!("more than {MAX_POSES} poses"),
+            ));
         }
         poses.push(nums(file, n, l, columns.len(), "pose line")?);
     }
-    Ok(PoseFile { columns, offset, declared_frames, poses, contacts })
+    Ok(PoseFile {
+        columns,
+        offset,
+        declared_frames,
+        poses,
+        contacts,
+    })
 }
 
 #[cfg(test)]

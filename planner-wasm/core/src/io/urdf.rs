@@ -130,7 +130,9 @@ impl Urdf {
         let mut out = Vec::with_capacity(self.joints.len());
         let mut stack = vec![self.root];
         while let Some(link) = stack.pop() {
-            let children: Vec<usize> = (0..self.joints.len()).filter(|&j| self.joints[j].parent == link).collect();
+            let children: Vec<usize> = (0..self.joints.len())
+                .filter(|&j| self.joints[j].parent == link)
+                .collect();
             for &j in children.iter().rev() {
                 stack.push(self.joints[j].child);
             }
@@ -150,28 +152,52 @@ impl Urdf {
             let Some(i) = &l.inertial else { continue };
             let loc = format!("link '{}' (line {}) <inertial>", l.name, l.line);
             if !i.mass.is_finite() || i.mass <= 0.0 {
-                return Err(Error::new(&self.file, loc, format!("mass must be a finite number > 0, found {}", i.mass)));
+                return Err(Error::new(
+                    &self.file,
+                    loc,
+                    format!("mass must be a finite number > 0, found {}", i.mass),
+                ));
             }
             let m = i.inertia;
             let vals = m.to_cols_array();
             if vals.iter().any(|v| !v.is_finite()) {
-                return Err(Error::new(&self.file, loc, "inertia has a non-finite entry"));
+                return Err(Error::new(
+                    &self.file,
+                    loc,
+                    "inertia has a non-finite entry",
+                ));
             }
             let (ixx, iyy, izz) = (m.x_axis.x, m.y_axis.y, m.z_axis.z);
             let tol = 1e-9 * (ixx.abs() + iyy.abs() + izz.abs()).max(1e-30);
             if ixx < -1e-12 || iyy < -1e-12 || izz < -1e-12 {
-                return Err(Error::new(&self.file, loc, format!("inertia diagonal must be >= 0, found ixx {ixx} iyy {iyy} izz {izz}")));
+                return Err(Error::new(
+                    &self.file,
+                    loc,
+                    format!("inertia diagonal must be >= 0, found ixx {ixx} iyy {iyy} izz {izz}"),
+                ));
             }
             if ixx + iyy < izz - tol || iyy + izz < ixx - tol || izz + ixx < iyy - tol {
-                return Err(Error::new(&self.file, loc, "inertia violates the triangle inequality (not a physical body)"));
+                return Err(Error::new(
+                    &self.file,
+                    loc,
+                    "inertia violates the triangle inequality (not a physical body)",
+                ));
             }
             // Positive semi-definite: leading principal minors of the 3x3 matrix.
             let (ixy, ixz, iyz) = (m.y_axis.x, m.z_axis.x, m.z_axis.y);
             let minor2 = ixx * iyy - ixy * ixy;
             let det = m.determinant();
             let scale = (ixx + iyy + izz).max(1e-30);
-            if minor2 < -1e-9 * scale * scale || det < -1e-9 * scale * scale * scale || ixx * izz - ixz * ixz < -1e-9 * scale * scale || iyy * izz - iyz * iyz < -1e-9 * scale * scale {
-                return Err(Error::new(&self.file, loc, "inertia is not positive semi-definite"));
+            if minor2 < -1e-9 * scale * scale
+                || det < -1e-9 * scale * scale * scale
+                || ixx * izz - ixz * ixz < -1e-9 * scale * scale
+                || iyy * izz - iyz * iyz < -1e-9 * scale * scale
+            {
+                return Err(Error::new(
+                    &self.file,
+                    loc,
+                    "inertia is not positive semi-definite",
+                ));
             }
         }
         Ok(())
@@ -211,19 +237,38 @@ impl Ctx<'_> {
     fn err(&self, n: roxmltree::Node, what: &str, msg: impl Into<String>) -> Error {
         Error::new(self.file, format!("{what} (line {})", self.line(n)), msg)
     }
-    fn numbers(&self, n: roxmltree::Node, attr: &str, what: &str, count: usize) -> Result<Vec<f64>> {
+    fn numbers(
+        &self,
+        n: roxmltree::Node,
+        attr: &str,
+        what: &str,
+        count: usize,
+    ) -> Result<Vec<f64>> {
         let Some(text) = n.attribute(attr) else {
             return Err(self.err(n, what, format!("missing attribute '{attr}'")));
         };
         let vals: Vec<&str> = text.split_whitespace().collect();
         if vals.len() != count {
-            return Err(self.err(n, what, format!("attribute {attr}=\"{text}\" must hold {count} numbers, found {}", vals.len())));
+            return Err(self.err(
+                n,
+                what,
+                format!(
+                    "attribute {attr}=\"{text}\" must hold {count} numbers, found {}",
+                    vals.len()
+                ),
+            ));
         }
         vals.iter()
             .map(|s| match s.parse::<f64>() {
                 Ok(v) if v.is_finite() => Ok(v),
-                Ok(v) => Err(self.err(n, what, format!("attribute {attr}: {v} is not a finite number"))),
-                Err(_) => Err(self.err(n, what, format!("attribute {attr}: '{s}' is not a number"))),
+                Ok(v) => Err(self.err(
+                    n,
+                    what,
+                    format!("attribute {attr}: {v} is not a finite number"),
+                )),
+                Err(_) => {
+                    Err(self.err(n, what, format!("attribute {attr}: '{s}' is not a number")))
+                }
             })
             .collect()
     }
@@ -238,9 +283,19 @@ impl Ctx<'_> {
         }
     }
     fn origin(&self, parent: roxmltree::Node, what: &str) -> Result<DAffine3> {
-        let Some(o) = child(parent, "origin") else { return Ok(DAffine3::IDENTITY) };
-        let xyz = if o.attribute("xyz").is_some() { self.numbers(o, "xyz", what, 3)? } else { vec![0.0; 3] };
-        let rpy = if o.attribute("rpy").is_some() { self.numbers(o, "rpy", what, 3)? } else { vec![0.0; 3] };
+        let Some(o) = child(parent, "origin") else {
+            return Ok(DAffine3::IDENTITY);
+        };
+        let xyz = if o.attribute("xyz").is_some() {
+            self.numbers(o, "xyz", what, 3)?
+        } else {
+            vec![0.0; 3]
+        };
+        let rpy = if o.attribute("rpy").is_some() {
+            self.numbers(o, "rpy", what, 3)?
+        } else {
+            vec![0.0; 3]
+        };
         Ok(DAffine3::from_rotation_translation(
             rpy_to_quat(DVec3::new(rpy[0], rpy[1], rpy[2])),
             DVec3::new(xyz[0], xyz[1], xyz[2]),
@@ -249,26 +304,45 @@ impl Ctx<'_> {
 }
 
 fn child<'a, 'i>(n: roxmltree::Node<'a, 'i>, tag: &str) -> Option<roxmltree::Node<'a, 'i>> {
-    n.children().find(|c| c.is_element() && c.tag_name().name() == tag)
+    n.children()
+        .find(|c| c.is_element() && c.tag_name().name() == tag)
 }
 
 /// Parses URDF text. `file` is the name used in errors.
 pub fn parse_urdf(text: &str, file: &str) -> Result<Urdf> {
     if text.len() > MAX_URDF_BYTES {
-        return Err(Error::new(file, "", format!("file is {} bytes, more than the {MAX_URDF_BYTES} accepted", text.len())));
+        return Err(Error::new(
+            file,
+            "",
+            format!(
+                "file is {} bytes, more than the {MAX_URDF_BYTES} accepted",
+                text.len()
+            ),
+        ));
     }
     let doc = roxmltree::Document::parse(text).map_err(|e| {
         let p = e.pos();
-        Error::new(file, format!("line {}, column {}", p.row, p.col), format!("XML is malformed or truncated: {e}"))
+        Error::new(
+            file,
+            format!("line {}, column {}", p.row, p.col),
+            format!("XML is malformed or truncated: {e}"),
+        )
     })?;
     let ctx = Ctx { file, doc: &doc };
     let robot = doc.root_element();
     if robot.tag_name().name() != "robot" {
-        return Err(ctx.err(robot, &format!("<{}>", robot.tag_name().name()), "the root element must be <robot>"));
+        return Err(ctx.err(
+            robot,
+            &format!("<{}>", robot.tag_name().name()),
+            "the root element must be <robot>",
+        ));
     }
     let name = robot.attribute("name").unwrap_or("").to_string();
     let mut links: Vec<UrdfLink> = Vec::new();
-    for l in robot.children().filter(|c| c.is_element() && c.tag_name().name() == "link") {
+    for l in robot
+        .children()
+        .filter(|c| c.is_element() && c.tag_name().name() == "link")
+    {
         let Some(lname) = l.attribute("name") else {
             return Err(ctx.err(l, "<link>", "missing attribute 'name'"));
         };
@@ -288,21 +362,43 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<Urdf> {
                 let inertia = match child(i, "inertia") {
                     Some(n) => {
                         let g = |a: &str| ctx.number(n, a, &w);
-                        let (ixx, ixy, ixz, iyy, iyz, izz) = (g("ixx")?, g("ixy")?, g("ixz")?, g("iyy")?, g("iyz")?, g("izz")?);
-                        DMat3::from_cols(DVec3::new(ixx, ixy, ixz), DVec3::new(ixy, iyy, iyz), DVec3::new(ixz, iyz, izz))
+                        let (ixx, ixy, ixz, iyy, iyz, izz) = (
+                            g("ixx")?,
+                            g("ixy")?,
+                            g("ixz")?,
+                            g("iyy")?,
+                            g("iyz")?,
+                            g("izz")?,
+                        );
+                        DMat3::from_cols(
+                            DVec3::new(ixx, ixy, ixz),
+                            DVec3::new(ixy, iyy, iyz),
+                            DVec3::new(ixz, iyz, izz),
+                        )
                     }
                     None => return Err(ctx.err(i, &w, "missing <inertia>")),
                 };
-                Some(UrdfInertial { origin, mass, inertia })
+                Some(UrdfInertial {
+                    origin,
+                    mass,
+                    inertia,
+                })
             }
         };
-        links.push(UrdfLink { name: lname.to_string(), inertial, line: ctx.line(l) });
+        links.push(UrdfLink {
+            name: lname.to_string(),
+            inertial,
+            line: ctx.line(l),
+        });
     }
     if links.is_empty() {
         return Err(ctx.err(robot, "<robot>", "no <link> element"));
     }
     let mut joints: Vec<UrdfJoint> = Vec::new();
-    for j in robot.children().filter(|c| c.is_element() && c.tag_name().name() == "joint") {
+    for j in robot
+        .children()
+        .filter(|c| c.is_element() && c.tag_name().name() == "joint")
+    {
         if joints.len() >= MAX_URDF_JOINTS {
             return Err(ctx.err(j, "<joint>", format!("more than {MAX_URDF_JOINTS} joints")));
         }
@@ -323,8 +419,12 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<Urdf> {
             None => return Err(ctx.err(j, &what, "missing attribute 'type'")),
         };
         let link_ref = |tag: &str| -> Result<usize> {
-            let Some(n) = child(j, tag) else { return Err(ctx.err(j, &what, format!("missing <{tag}>"))) };
-            let Some(l) = n.attribute("link") else { return Err(ctx.err(n, &what, format!("<{tag}> has no 'link' attribute"))) };
+            let Some(n) = child(j, tag) else {
+                return Err(ctx.err(j, &what, format!("missing <{tag}>")));
+            };
+            let Some(l) = n.attribute("link") else {
+                return Err(ctx.err(n, &what, format!("<{tag}> has no 'link' attribute")));
+            };
             links
                 .iter()
                 .position(|x| x.name == l)
@@ -353,18 +453,36 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<Urdf> {
                 velocity: ctx.opt_number(l, "velocity", &what)?,
             }),
         };
-        if let Some(UrdfLimit { lower: Some(lo), upper: Some(hi), .. }) = limit {
+        if let Some(UrdfLimit {
+            lower: Some(lo),
+            upper: Some(hi),
+            ..
+        }) = limit
+        {
             if lo > hi {
                 return Err(ctx.err(j, &what, format!("limit lower {lo} is above upper {hi}")));
             }
         }
-        joints.push(UrdfJoint { name: jname.to_string(), kind, parent, child: child_link, origin, axis, limit, line: ctx.line(j) });
+        joints.push(UrdfJoint {
+            name: jname.to_string(),
+            kind,
+            parent,
+            child: child_link,
+            origin,
+            axis,
+            limit,
+            line: ctx.line(j),
+        });
     }
     // Tree checks: each link has at most one parent joint; following parents never loops.
     let mut parent_of: Vec<Option<usize>> = vec![None; links.len()];
     for (ji, j) in joints.iter().enumerate() {
         if j.parent == j.child {
-            return Err(Error::new(file, format!("joint '{}' (line {})", j.name, j.line), "parent and child are the same link (a joint cycle)"));
+            return Err(Error::new(
+                file,
+                format!("joint '{}' (line {})", j.name, j.line),
+                "parent and child are the same link (a joint cycle)",
+            ));
         }
         if let Some(prev) = parent_of[j.child] {
             return Err(Error::new(
@@ -375,7 +493,7 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<Urdf> {
         }
         parent_of[j.child] = Some(ji);
     }
-    for start in 0..links.len() {
+    for (start, start_link) in links.iter().enumerate() {
         let mut link = start;
         let mut steps = 0;
         while let Some(ji) = parent_of[link] {
@@ -383,16 +501,40 @@ pub fn parse_urdf(text: &str, file: &str) -> Result<Urdf> {
             steps += 1;
             if steps > joints.len() {
                 let j = &joints[ji];
-                return Err(Error::new(file, format!("joint '{}' (line {})", j.name, j.line), format!("joint cycle through link '{}'", links[start].name)));
+                return Err(Error::new(
+                    file,
+                    format!("joint '{}' (line {})", j.name, j.line),
+                    format!("joint cycle through link '{}'", start_link.name),
+                ));
             }
         }
     }
-    let roots: Vec<usize> = (0..links.len()).filter(|&l| parent_of[l].is_none()).collect();
+    let roots: Vec<usize> = (0..links.len())
+        .filter(|&l| parent_of[l].is_none())
+        .collect();
     if roots.len() != 1 {
-        let names: Vec<&str> = roots.iter().take(5).map(|&l| links[l].name.as_str()).collect();
-        return Err(Error::new(file, "<robot>", format!("expected one root link, found {} ({}): the links are not connected into one tree", roots.len(), names.join(", "))));
+        let names: Vec<&str> = roots
+            .iter()
+            .take(5)
+            .map(|&l| links[l].name.as_str())
+            .collect();
+        return Err(Error::new(
+            file,
+            "<robot>",
+            format!(
+                "expected one root link, found {} ({}): the links are not connected into one tree",
+                roots.len(),
+                names.join(", ")
+            ),
+        ));
     }
-    Ok(Urdf { name, file: file.to_string(), links, joints, root: roots[0] })
+    Ok(Urdf {
+        name,
+        file: file.to_string(),
+        links,
+        joints,
+        root: roots[0],
+    })
 }
 
 #[cfg(test)]
@@ -421,15 +563,31 @@ mod tests {
         let e = parse_urdf(&GOOD[..GOOD.len() - 30], "cut.urdf").unwrap_err();
         assert_eq!(e.source, "cut.urdf");
         assert!(e.location.contains("line"), "{e}");
-        let e = parse_urdf(&GOOD.replace("<parent link=\"a\"/>", "<parent link=\"zz\"/>"), "p.urdf").unwrap_err();
-        assert!(e.location.contains("joint 'j'") && e.message.contains("'zz'"), "{e}");
+        let e = parse_urdf(
+            &GOOD.replace("<parent link=\"a\"/>", "<parent link=\"zz\"/>"),
+            "p.urdf",
+        )
+        .unwrap_err();
+        assert!(
+            e.location.contains("joint 'j'") && e.message.contains("'zz'"),
+            "{e}"
+        );
         let e = parse_urdf(&GOOD.replace("value=\"2\"", "value=\"NaN\""), "n.urdf").unwrap_err();
-        assert!(e.location.contains("link 'a'") && e.message.contains("not a finite"), "{e}");
+        assert!(
+            e.location.contains("link 'a'") && e.message.contains("not a finite"),
+            "{e}"
+        );
         let e = parse_urdf(&GOOD.replace("xyz=\"1 2 3\"", "xyz=\"1 2x 3\""), "m.urdf").unwrap_err();
-        assert!(e.location.contains("joint 'j'") && e.message.contains("'2x'"), "{e}");
+        assert!(
+            e.location.contains("joint 'j'") && e.message.contains("'2x'"),
+            "{e}"
+        );
         let u = parse_urdf(&GOOD.replace("value=\"2\"", "value=\"-1\""), "neg.urdf").unwrap();
         let e = u.validate_inertials().unwrap_err();
-        assert!(e.location.contains("link 'a'") && e.message.contains("mass"), "{e}");
+        assert!(
+            e.location.contains("link 'a'") && e.message.contains("mass"),
+            "{e}"
+        );
         let cyc = r#"<robot name="c"><link name="a"/><link name="b"/>
 <joint name="j1" type="fixed"><parent link="a"/><child link="b"/></joint>
 <joint name="j2" type="fixed"><parent link="b"/><child link="a"/></joint></robot>"#;

@@ -25,7 +25,10 @@ use super::urdf::mat_to_rpy;
 use crate::model::{JointKind, Model};
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('"', "&quot;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('"', "&quot;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 fn v3(v: DVec3) -> String {
@@ -33,7 +36,11 @@ fn v3(v: DVec3) -> String {
 }
 
 fn origin(p: &DAffine3) -> String {
-    format!("<origin xyz=\"{}\" rpy=\"{}\"/>", v3(p.translation), v3(mat_to_rpy(p.matrix3)))
+    format!(
+        "<origin xyz=\"{}\" rpy=\"{}\"/>",
+        v3(p.translation),
+        v3(mat_to_rpy(p.matrix3))
+    )
 }
 
 fn link_of(model: &Model, j: Option<usize>) -> String {
@@ -46,7 +53,12 @@ fn link_of(model: &Model, j: Option<usize>) -> String {
 /// The URDF text of `model` (see the module documentation for the layout).
 pub fn export_urdf(model: &Model) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "<?xml version=\"1.0\"?>\n<!-- Exported by poise-core from {} -->\n<robot name=\"{}\">", esc(&model.provenance.source), esc(&model.name));
+    let _ = writeln!(
+        out,
+        "<?xml version=\"1.0\"?>\n<!-- Exported by poise-core from {} -->\n<robot name=\"{}\">",
+        esc(&model.provenance.source),
+        esc(&model.name)
+    );
     let _ = writeln!(out, "  <link name=\"world\"/>");
     for (j, joint) in model.joints.iter().enumerate() {
         let _ = writeln!(out, "  <link name=\"{}\">", esc(&link_of(model, Some(j))));
@@ -69,7 +81,11 @@ pub fn export_urdf(model: &Model) -> String {
         for c in model.capsules.iter().filter(|c| c.joint == j) {
             let d = c.b - c.a;
             let len = d.length();
-            let rot = if len > 1e-12 { DQuat::from_rotation_arc(DVec3::Z, d / len) } else { DQuat::IDENTITY };
+            let rot = if len > 1e-12 {
+                DQuat::from_rotation_arc(DVec3::Z, d / len)
+            } else {
+                DQuat::IDENTITY
+            };
             let mid = DAffine3::from_rotation_translation(rot, (c.a + c.b) * 0.5);
             let _ = writeln!(out, "    <collision name=\"{}_cylinder\">{}<geometry><cylinder radius=\"{:?}\" length=\"{:?}\"/></geometry></collision>", esc(&c.name), origin(&mid), c.radius, len);
             for (k, p) in [c.a, c.b].iter().enumerate() {
@@ -84,15 +100,26 @@ pub fn export_urdf(model: &Model) -> String {
             }
         }
         let _ = writeln!(out, "  </link>");
-        let ty = match (joint.kind, joint.limits.lower.is_finite() && joint.limits.upper.is_finite()) {
+        let ty = match (
+            joint.kind,
+            joint.limits.lower.is_finite() && joint.limits.upper.is_finite(),
+        ) {
             (JointKind::Prismatic, _) => "prismatic",
             (JointKind::Revolute, true) => "revolute",
             (JointKind::Revolute, false) => "continuous",
         };
         let fin = |v: f64, big: f64| if v.is_finite() { v } else { big };
         let (lo, hi) = (fin(joint.limits.lower, -1e6), fin(joint.limits.upper, 1e6));
-        let eff = if joint.limits.effort.is_finite() { joint.limits.effort } else { 0.0 };
-        let vel = if joint.limits.velocity.is_finite() { joint.limits.velocity } else { 0.0 };
+        let eff = if joint.limits.effort.is_finite() {
+            joint.limits.effort
+        } else {
+            0.0
+        };
+        let vel = if joint.limits.velocity.is_finite() {
+            joint.limits.velocity
+        } else {
+            0.0
+        };
         let _ = writeln!(
             out,
             "  <joint name=\"{}\" type=\"{ty}\">\n    <parent link=\"{}\"/>\n    <child link=\"{}\"/>\n    {}\n    <axis xyz=\"{}\"/>\n    <limit lower=\"{lo:?}\" upper=\"{hi:?}\" effort=\"{eff:?}\" velocity=\"{vel:?}\"/>\n  </joint>",
@@ -104,7 +131,9 @@ pub fn export_urdf(model: &Model) -> String {
         );
     }
     for ee in &model.end_effectors {
-        let Some(f) = model.frames.get(ee.frame) else { continue };
+        let Some(f) = model.frames.get(ee.frame) else {
+            continue;
+        };
         let parent = link_of(model, Some(f.joint));
         let mut fixed = |name: String, pose: DAffine3| {
             let _ = writeln!(
@@ -117,7 +146,10 @@ pub fn export_urdf(model: &Model) -> String {
         };
         fixed(format!("{}_patch", ee.name), f.placement);
         for (k, p) in ee.contact_points.iter().enumerate() {
-            fixed(format!("{}_cp_{}", ee.name, k + 1), f.placement * DAffine3::from_translation(*p));
+            fixed(
+                format!("{}_cp_{}", ee.name, k + 1),
+                f.placement * DAffine3::from_translation(*p),
+            );
         }
     }
     out.push_str("</robot>\n");
