@@ -191,8 +191,7 @@ pub fn trunk_split(cerv: DVec3, midh: DVec3, sex: Sex) -> (DVec3, DVec3) {
 ///
 /// Returns mass (kg), centre of mass (same frame, m) and the inertia about the centre of mass
 /// (kg·m², same frame axes): m·r² about each of the three anatomical axes. A zero-length segment
-/// gives a point mass at `origin`; a non-finite input gives [`Inertia::ZERO`]-like NaN-free output
-/// only if inputs are finite, so callers validate geometry first.
+/// gives a point mass at `origin`. Inputs must be finite (the builders check their landmarks).
 pub fn segment_inertia(
     kind: SegmentKind,
     sex: Sex,

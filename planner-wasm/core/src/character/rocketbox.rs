@@ -24,7 +24,7 @@
 //! frame sits 15 mm medial of the hand axis, so the palm faces the body at q = 0; inferred from
 //! the geometry, the URDF does not say).
 
-use glam::{DAffine3, DMat3, DQuat, DVec3, EulerRot};
+use glam::{DAffine3, DQuat, DVec3, EulerRot};
 
 use super::assemble::{chain_to, check_model, dress, forward_kinematics, BodyOptions, Landmarks};
 use super::humanoid::{map_humanoid, segment_of, Bone, Segment};
@@ -131,7 +131,6 @@ pub fn build_rocketbox(text: &str, file: &str, opts: &RocketboxOptions) -> Resul
     carrier[urdf.root] = Some((None, DAffine3::IDENTITY));
     let mut joints: Vec<Joint> = Vec::new();
     let mut frames: Vec<Frame> = Vec::new();
-    let mut link_frame: Vec<Option<usize>> = vec![None; urdf.links.len()];
     let notes = Vec::new();
     for &ji in &order {
         let uj = &urdf.joints[ji];
@@ -186,7 +185,6 @@ pub fn build_rocketbox(text: &str, file: &str, opts: &RocketboxOptions) -> Resul
             joint: cj,
             placement: cpose,
         });
-        link_frame[uj.child] = Some(frames.len() - 1);
     }
     let need_in = |joints: &[Joint], name: &str| {
         joints.iter().position(|j| j.name == name).ok_or_else(|| {
@@ -364,7 +362,6 @@ pub fn build_rocketbox(text: &str, file: &str, opts: &RocketboxOptions) -> Resul
             chain,
         });
     }
-    let _ = link_frame;
     let dof = model.nv();
     model.provenance.notes.push(format!(
         "{dof} DOF: 6 floating base + {} body joints; zero-range revolute and fixed joints became frames; specula joints {}",
@@ -449,6 +446,5 @@ pub fn pose_to_q(model: &Model, values: &[f64], source: &str, pose: usize) -> Re
     q[model.root.rotation[0]] = a;
     q[model.root.rotation[1]] = b;
     q[model.root.rotation[2]] = c;
-    let _ = DMat3::IDENTITY;
     Ok(q)
 }

@@ -19,7 +19,7 @@
 
 use std::fmt::Write;
 
-use glam::{DAffine3, DMat3, DQuat, DVec3};
+use glam::{DAffine3, DQuat, DVec3};
 
 use super::urdf::mat_to_rpy;
 use crate::model::{JointKind, Model};
@@ -153,6 +153,5 @@ pub fn export_urdf(model: &Model) -> String {
         }
     }
     out.push_str("</robot>\n");
-    let _ = DMat3::IDENTITY;
     out
 }
