@@ -2,7 +2,7 @@
 //!
 //! What is kept from the URDF: the skeleton geometry (joint origins), the joint axes, the
 //! end-effector frames and their contact points. What is replaced: masses and inertias (the
-//! URDF's are implausible: 57.5 kg in total with a 20 kg torso box) by de Leva (1996) segments for
+//! URDF's are implausible: 60.0 kg in total, with a 20 kg torso box and 0.25 kg hands) by de Leva (1996) segments for
 //! the chosen body mass, and the joint limits (all body joints are `continuous`, whose limits ROS
 //! tools ignore, and the poses violate them) by human range of motion
 //! ([`crate::character::joint_limits`]).
