@@ -12,6 +12,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod algorithm;
+pub mod character;
 pub mod collision;
 pub mod data;
 pub mod dense;

@@ -1,10 +1,16 @@
-//! File formats of scenes: readers (COLLADA, STL) and writers (glTF binary, Wavefront OBJ).
-//!
-//! Readers take the file's bytes or text plus its name (used in error messages only); the core
-//! never touches the filesystem.
+//! File formats. Readers take the file's bytes or text plus its name (used in error messages
+//! only); the core never touches the filesystem.
+//! - characters and motion: URDF in (`urdf`) and out (`urdf_export`), BVH (`bvh`), the RB-PRM /
+//!   ITOMP key-pose files (`rbprm`);
+//! - scenes: COLLADA (`collada`) and STL (`stl`) in, glTF binary (`gltf_export`) and Wavefront OBJ
+//!   (`obj_export`) out, with the shared triangle type in `mesh`.
 
+pub mod bvh;
 pub mod collada;
 pub mod gltf_export;
 pub mod mesh;
 pub mod obj_export;
+pub mod rbprm;
 pub mod stl;
+pub mod urdf;
+pub mod urdf_export;
