@@ -20,3 +20,26 @@ pub fn par_range<R: Send>(n: usize, f: impl Fn(usize) -> R + Sync + Send) -> Vec
     let idx: Vec<usize> = (0..n).collect();
     par_map(&idx, |&i| f(i))
 }
+
+/// `items.map(f)` in parallel with a per-thread workspace made by `init` (how many are made
+/// depends on the scheduler; `f` must not let the workspace's history change its result).
+#[cfg(feature = "parallel")]
+pub fn par_map_init<T: Sync, W, R: Send>(
+    items: &[T],
+    init: impl Fn() -> W + Sync + Send,
+    f: impl Fn(&mut W, &T) -> R + Sync + Send,
+) -> Vec<R> {
+    use rayon::prelude::*;
+    items.par_iter().map_init(init, f).collect()
+}
+
+/// `items.map(f)` with one workspace made by `init`.
+#[cfg(not(feature = "parallel"))]
+pub fn par_map_init<T: Sync, W, R: Send>(
+    items: &[T],
+    init: impl Fn() -> W + Sync + Send,
+    f: impl Fn(&mut W, &T) -> R + Sync + Send,
+) -> Vec<R> {
+    let mut w = init();
+    items.iter().map(|t| f(&mut w, t)).collect()
+}

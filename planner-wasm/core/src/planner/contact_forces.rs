@@ -57,6 +57,8 @@ pub struct ForceSolution {
     pub force_residual: DVec3,
     /// Σ (p − G) × f − M_req (world, N·m, about G): the moment part.
     pub moment_residual: DVec3,
+    /// The pyramid coefficients β (N), `pyramid_edges` per point, point-major.
+    pub coefficients: Vec<f64>,
 }
 
 /// Reusable buffers of the force solve.
@@ -81,6 +83,18 @@ impl Default for ForceWorkspace {
             nnls: NnlsWorkspace::new(64),
         }
     }
+}
+
+/// The `k` edges of the friction pyramid of a contact with unit normal `n` and friction `mu`:
+/// n + μ (cos θ_e t₁ + sin θ_e t₂), θ_e = 2πe/k. Edges lie on the Coulomb cone, so every
+/// non-negative combination is inside it. Not normalised: a coefficient β gives a normal force β.
+pub fn pyramid_edges(n: DVec3, mu: f64, k: usize) -> impl Iterator<Item = DVec3> {
+    let (t1, t2) = tangents(n);
+    let mu = mu.max(0.0);
+    (0..k).map(move |e| {
+        let th = std::f64::consts::TAU * e as f64 / k as f64;
+        n + (t1 * th.cos() + t2 * th.sin()) * mu
+    })
 }
 
 /// Two unit tangents completing `n` to a right-handed frame.
@@ -108,12 +122,8 @@ pub fn solve_contact_forces(
     ws.columns.clear();
     let wm = settings.moment_weight;
     for p in points {
-        let n = p.normal.normalize_or_zero();
-        let (t1, t2) = tangents(n);
         let r = p.position - com;
-        for e in 0..k {
-            let th = std::f64::consts::TAU * e as f64 / k as f64;
-            let g = n + (t1 * th.cos() + t2 * th.sin()) * p.friction.max(0.0);
+        for g in pyramid_edges(p.normal.normalize_or_zero(), p.friction, k) {
             let m = r.cross(g) * wm;
             ws.edges.push(g);
             ws.columns.push([g.x, g.y, g.z, m.x, m.y, m.z]);
@@ -162,6 +172,7 @@ pub fn solve_contact_forces(
         msum += (p.position - com).cross(f);
         sol.forces.push(f);
     }
+    sol.coefficients = ws.beta.clone();
     sol.force_residual = fsum - force_required;
     sol.moment_residual = msum - moment_required;
     sol

@@ -30,6 +30,9 @@ pub struct KeyframeVars {
     index: Vec<usize>,
     /// (keyframe, slot, coordinate) of each variable.
     pub owners: Vec<(usize, Slot, usize)>,
+    /// Index of the first variable of each keyframe (l + 1 entries; variables are
+    /// keyframe-major, so keyframe i owns `first[i]..first[i + 1]`).
+    first: Vec<usize>,
 }
 
 const FIXED: usize = usize::MAX;
@@ -39,7 +42,9 @@ impl KeyframeVars {
     pub fn new(nv: usize, l: usize, mut is_var: impl FnMut(usize, Slot, usize) -> bool) -> Self {
         let mut index = vec![FIXED; 2 * l * nv];
         let mut owners = vec![];
+        let mut first = Vec::with_capacity(l + 1);
         for i in 0..l {
+            first.push(owners.len());
             for (s, slot) in [Slot::Position, Slot::Velocity].into_iter().enumerate() {
                 for c in 0..nv {
                     if is_var(i, slot, c) {
@@ -49,11 +54,13 @@ impl KeyframeVars {
                 }
             }
         }
+        first.push(owners.len());
         KeyframeVars {
             nv,
             l,
             index,
             owners,
+            first,
         }
     }
 
@@ -88,6 +95,17 @@ impl KeyframeVars {
     /// Writes the variable vector `x` into `traj` (fixed values are left as they are).
     pub fn scatter(&self, x: &[f64], traj: &mut Trajectory) {
         for (v, &(i, slot, c)) in self.owners.iter().enumerate() {
+            match slot {
+                Slot::Position => traj.q[i * self.nv + c] = x[v],
+                Slot::Velocity => traj.qd[i * self.nv + c] = x[v],
+            }
+        }
+    }
+
+    /// Writes only the variables of keyframes `from..=to` into `traj`.
+    pub fn scatter_keyframes(&self, x: &[f64], traj: &mut Trajectory, from: usize, to: usize) {
+        for v in self.first[from]..self.first[(to + 1).min(self.l)] {
+            let (i, slot, c) = self.owners[v];
             match slot {
                 Slot::Position => traj.q[i * self.nv + c] = x[v],
                 Slot::Velocity => traj.qd[i * self.nv + c] = x[v],

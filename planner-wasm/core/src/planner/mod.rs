@@ -9,5 +9,6 @@ pub mod collision_cost;
 pub mod collision_free;
 pub mod contact_forces;
 pub mod control;
+pub mod full_dof;
 pub mod keyframe_vars;
 pub mod min_jerk;

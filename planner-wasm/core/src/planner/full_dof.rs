@@ -1,0 +1,1087 @@
+//! Phase 3: full-DOF optimisation of joint values and contact forces (the paper's Sec. 4.3,
+//! Eq. 3-7), with the constraints the paper leaves out.
+//!
+//! Variables: every keyframe's q_i and q̇_i (nv each; the first and last q̇ stay 0: the motion
+//! starts and ends at rest), and for every contact point held over a keyframe interval the
+//! coefficients β ≥ 0 of its friction-pyramid edges at both ends of the interval. Forces are
+//! linear in β between keyframes, so every force of every sample is a non-negative combination
+//! of cone edges: it pushes and stays in its friction cone, exactly (the paper constrains
+//! neither). Forces of points not in contact do not exist, so they are zero; at a key pose where
+//! a contact is made or broken the two sides have separate values, so forces may jump there as
+//! they do in reality. Where a contact persists the values are shared and forces are continuous.
+//!
+//! Cost, the mean over samples t (the output frames and keyframes) of
+//! - balance `w_bal (‖r_f‖² + ‖r_m / ℓ‖²) / (m g)²`, r the Newton-Euler residual of Eq. 6;
+//! - torque `w_tau Σ_j (τ_j / τ̄_j)²` over actuated joints (Eq. 7, normalised by each joint's
+//!   torque limit τ̄_j) plus `w_lim Σ_j max(0, |τ_j| − τ̄_j)² / τ̄_j²` (torque limits);
+//! - contact slip `w_slip Σ_p ‖x_p(q) − x̂_p‖²` for held points at their surface targets;
+//! - collision `w_col C_col(q)` (Eq. 2, with margin), and smoothness `w_acc ‖q̈‖²`;
+//!
+//! plus `w_dev Σ_i ‖q_i − q_i^ref‖² / l` towards the phase-2 keyframes (key poses weighted
+//! `w_key`). Joint position and velocity limits are the box constraints of L-BFGS-B (Sec. 4.4).
+//!
+//! The gradient is exact and analytic: dynamics derivatives from `algorithm::rnea_derivatives`
+//! and `balance_derivatives`, collision from contact normals, all mapped to keyframes through the
+//! Hermite weights. Intervals are evaluated in parallel and their gradients summed in interval
+//! order, so the result does not depend on the thread count. `Gradient::Numerical` instead
+//! computes central differences over each variable's local support, the paper's scheme, for
+//! comparison on the same problem.
+
+use std::cell::Cell;
+use std::ops::ControlFlow;
+
+use glam::DVec3;
+
+use crate::algorithm::{balance_derivatives, balance_residual, rnea_derivatives, ContactForce};
+use crate::collision::SelfCollisionPairs;
+use crate::data::Data;
+use crate::model::Model;
+use crate::optim::lbfgsb::{minimize, LbfgsbReport, LbfgsbSettings};
+use crate::parallel::par_map_init;
+use crate::planner::collision_cost::{add_point_gradient, CollisionCost, CollisionWorkspace};
+use crate::planner::contact_forces::{
+    pyramid_edges, solve_contact_forces, ContactPoint, ForceSettings, ForceWorkspace,
+};
+use crate::planner::control::{Control, Progress};
+use crate::planner::keyframe_vars::{KeyframeVars, Slot};
+use crate::scene::Scene;
+use crate::trajectory::{HermiteWeights, Trajectory};
+
+/// A contact point of an end-effector, fixed on a body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyPoint {
+    /// Index into `Model::end_effectors`.
+    pub effector: usize,
+    /// Joint whose body carries the point.
+    pub joint: usize,
+    /// The point in that joint's frame (m).
+    pub local: DVec3,
+}
+
+/// A contact held during a keyframe interval: which point, where it must stay, and the surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HeldContact {
+    /// Index into the problem's `points`.
+    pub point: usize,
+    /// Where the point must stay (world, m).
+    pub target: DVec3,
+    /// Unit surface normal (world), out of the surface into the character.
+    pub normal: DVec3,
+}
+
+/// How gradients are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Gradient {
+    /// Exact analytic derivatives (Poise).
+    Analytic,
+    /// Central finite differences over each variable's local support (the paper's Sec. 4.4).
+    Numerical,
+}
+
+/// Weights and limits of phase 3.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct FullDofSettings {
+    pub balance_weight: f64,
+    /// Lever arm ℓ (m) that turns moment residuals into force-like residuals.
+    pub moment_lever: f64,
+    pub torque_weight: f64,
+    pub torque_limit_weight: f64,
+    /// Torque scale (N·m) of joints without a finite effort limit.
+    pub default_torque_scale: f64,
+    /// Slip weight (1/m²).
+    pub slip_weight: f64,
+    /// Collision weight (1/m²).
+    pub collision_weight: f64,
+    /// Collision margin (m).
+    pub margin: f64,
+    pub acceleration_weight: f64,
+    pub deviation_weight: f64,
+    pub key_pose_weight: f64,
+    /// Coulomb friction coefficient of every contact.
+    pub friction: f64,
+    /// Friction-pyramid edges per contact point.
+    pub pyramid_edges: usize,
+    pub max_iterations: usize,
+    /// Stop early once the worst sample's force residual is below this fraction of body
+    /// weight, slip below `stop_slip` and penetration below `stop_penetration`.
+    pub stop_force_residual: f64,
+    pub stop_slip: f64,
+    pub stop_penetration: f64,
+    pub gradient: Gradient,
+}
+
+impl Default for FullDofSettings {
+    fn default() -> Self {
+        FullDofSettings {
+            balance_weight: 1e4,
+            moment_lever: 0.2,
+            torque_weight: 1e-1,
+            torque_limit_weight: 1e2,
+            default_torque_scale: 200.0,
+            slip_weight: 1e5,
+            collision_weight: 1e4,
+            margin: 0.005,
+            acceleration_weight: 1e-4,
+            deviation_weight: 1e-1,
+            key_pose_weight: 1.0,
+            friction: 0.8,
+            pyramid_edges: 4,
+            max_iterations: 300,
+            stop_force_residual: 0.004,
+            stop_slip: 0.001,
+            stop_penetration: 0.0005,
+            gradient: Gradient::Analytic,
+        }
+    }
+}
+
+/// The problem of phase 3.
+pub struct FullDofProblem<'a> {
+    pub model: &'a Model,
+    pub scene: &'a Scene,
+    pub pairs: &'a SelfCollisionPairs,
+    /// All contact points of the character.
+    pub points: &'a [BodyPoint],
+    /// Per keyframe interval (l − 1): the contacts held during it.
+    pub held: &'a [Vec<HeldContact>],
+    /// Per keyframe interval: capsules left out of the scene cost (limbs in contact).
+    pub skip_scene: &'a [Vec<bool>],
+    /// Keyframe index of each key pose.
+    pub key_keyframes: &'a [usize],
+    /// Times (s) where the cost is evaluated besides the keyframes (the output frames).
+    pub sample_times: &'a [f64],
+}
+
+/// Worst values over the samples of one evaluation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct FullDofStats {
+    /// Largest |force residual| / (m g).
+    pub max_force_residual: f64,
+    /// Largest |moment residual| (N·m).
+    pub max_moment_residual: f64,
+    /// Largest distance of a held point from its target (m).
+    pub max_slip: f64,
+    /// Deepest penetration, scene or self (m).
+    pub max_penetration: f64,
+    /// Mean balance, torque, slip, collision, smoothness cost terms.
+    pub balance: f64,
+    pub torque: f64,
+    pub slip: f64,
+    pub collision: f64,
+    pub smoothness: f64,
+}
+
+impl FullDofStats {
+    fn merge(&mut self, o: &FullDofStats) {
+        self.max_force_residual = self.max_force_residual.max(o.max_force_residual);
+        self.max_moment_residual = self.max_moment_residual.max(o.max_moment_residual);
+        self.max_slip = self.max_slip.max(o.max_slip);
+        self.max_penetration = self.max_penetration.max(o.max_penetration);
+        self.balance += o.balance;
+        self.torque += o.torque;
+        self.slip += o.slip;
+        self.collision += o.collision;
+        self.smoothness += o.smoothness;
+    }
+}
+
+/// The result of phase 3.
+#[derive(Clone, Debug)]
+pub struct FullDofResult {
+    /// The optimised trajectory.
+    pub trajectory: Trajectory,
+    /// Force layout and values: see [`ForceTrajectory`].
+    pub forces: ForceTrajectory,
+    /// Worst values at the end.
+    pub stats: FullDofStats,
+    /// The optimiser's report.
+    pub report: LbfgsbReport,
+}
+
+/// Contact forces over the trajectory: per keyframe interval, the world force of each held
+/// contact at the interval's start and end keyframe (N); linear in between.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ForceTrajectory {
+    /// Per interval: forces at the start keyframe, one per held contact (same order as `held`).
+    pub start: Vec<Vec<DVec3>>,
+    /// Per interval: forces at the end keyframe.
+    pub end: Vec<Vec<DVec3>>,
+}
+
+impl ForceTrajectory {
+    /// Forces of interval k's held contacts at normalised time s in [0, 1].
+    pub fn at(&self, k: usize, s: f64) -> impl Iterator<Item = DVec3> + '_ {
+        self.start[k]
+            .iter()
+            .zip(&self.end[k])
+            .map(move |(a, b)| *a * (1.0 - s) + *b * s)
+    }
+}
+
+/// Index of each pyramid coefficient variable: per interval, per held contact, per edge, at the
+/// start and end keyframe (offsets into the β block of x).
+struct ForceLayout {
+    start: Vec<Vec<usize>>,
+    end: Vec<Vec<usize>>,
+    count: usize,
+    edges: usize,
+    /// The intervals whose samples each β variable reaches (one or two).
+    intervals_of: Vec<Vec<usize>>,
+}
+
+impl ForceLayout {
+    fn new(held: &[Vec<HeldContact>], edges: usize) -> Self {
+        let l1 = held.len();
+        let (mut start, mut end) = (vec![vec![]; l1], vec![vec![]; l1]);
+        let mut intervals_of: Vec<Vec<usize>> = vec![];
+        for k in 0..l1 {
+            // The start of interval k shares its values with the end of interval k − 1 for the
+            // points held across the keyframe between them.
+            for hc in &held[k] {
+                let shared = k
+                    .checked_sub(1)
+                    .and_then(|p| held[p].iter().position(|o| o.point == hc.point));
+                let first = match shared {
+                    Some(pc) => end[k - 1][pc],
+                    None => {
+                        intervals_of.extend((0..edges).map(|_| vec![]));
+                        intervals_of.len() - edges
+                    }
+                };
+                (first..first + edges).for_each(|b| intervals_of[b].push(k));
+                start[k].push(first);
+            }
+            for _ in &held[k] {
+                let first = intervals_of.len();
+                intervals_of.extend((0..edges).map(|_| vec![k]));
+                end[k].push(first);
+            }
+        }
+        ForceLayout {
+            start,
+            end,
+            count: intervals_of.len(),
+            edges,
+            intervals_of,
+        }
+    }
+}
+
+/// Everything one evaluation needs that stays fixed during the optimisation.
+struct Objective<'p, 'a> {
+    p: &'p FullDofProblem<'a>,
+    settings: FullDofSettings,
+    vars: KeyframeVars,
+    forces: ForceLayout,
+    /// Pyramid edges per interval and held contact, world (unscaled: β in units of m g).
+    edges: Vec<Vec<Vec<DVec3>>>,
+    /// Samples per interval: (normalised time s, Hermite weights).
+    samples: Vec<Vec<(f64, HermiteWeights)>>,
+    sample_count: usize,
+    reference: Vec<f64>,
+    key_weight: Vec<f64>,
+    base: Trajectory,
+    weight: f64,
+    torque_scale: Vec<f64>,
+}
+
+struct Work {
+    data: Data,
+    col: CollisionWorkspace,
+    contacts: Vec<ContactForce>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    gq: Vec<f64>,
+    gqd: Vec<f64>,
+    gqdd: Vec<f64>,
+    gf: Vec<DVec3>,
+    traj: Trajectory,
+}
+
+/// One interval's contribution: cost, stats, and gradient blocks.
+struct IntervalOut {
+    cost: f64,
+    stats: FullDofStats,
+    /// [q_k, q̇_k, q_{k+1}, q̇_{k+1}] gradients, 4 nv.
+    keys: Vec<f64>,
+    /// β gradients at start and end, per held contact × edges.
+    beta_start: Vec<f64>,
+    beta_end: Vec<f64>,
+}
+
+impl<'p, 'a> Objective<'p, 'a> {
+    fn new(p: &'p FullDofProblem<'a>, initial: &Trajectory, settings: &FullDofSettings) -> Self {
+        let model = p.model;
+        let nv = model.nv();
+        let l = initial.len();
+        let vars = KeyframeVars::new(nv, l, |i, slot, _c| {
+            !(slot == Slot::Velocity && (i == 0 || i == l - 1))
+        });
+        let forces = ForceLayout::new(p.held, settings.pyramid_edges.max(3));
+        let edges = p
+            .held
+            .iter()
+            .map(|hs| {
+                hs.iter()
+                    .map(|h| pyramid_edges(h.normal, settings.friction, forces.edges).collect())
+                    .collect()
+            })
+            .collect();
+        let mut samples = vec![vec![]; l - 1];
+        let mut push = |t: f64| {
+            let (k, s) = initial.locate(t);
+            samples[k].push((
+                s,
+                HermiteWeights::at(s, initial.times[k + 1] - initial.times[k]),
+            ));
+        };
+        for &t in p.sample_times {
+            push(t);
+        }
+        for k in 0..l - 1 {
+            push(initial.times[k] + 0.5 * (initial.times[k + 1] - initial.times[k]));
+        }
+        for v in &mut samples {
+            v.sort_by(|a, b| a.0.total_cmp(&b.0));
+            v.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-9);
+        }
+        let sample_count = samples.iter().map(Vec::len).sum();
+        let mut key_weight = vec![settings.deviation_weight; l];
+        for &k in p.key_keyframes {
+            key_weight[k] = settings.key_pose_weight;
+        }
+        let torque_scale = model
+            .joints
+            .iter()
+            .map(|j| {
+                if j.limits.effort.is_finite() && j.limits.effort > 0.0 {
+                    j.limits.effort
+                } else {
+                    settings.default_torque_scale
+                }
+            })
+            .collect();
+        Objective {
+            p,
+            settings: *settings,
+            vars,
+            forces,
+            edges,
+            samples,
+            sample_count,
+            reference: initial.q.clone(),
+            key_weight,
+            base: initial.clone(),
+            weight: model.total_mass() * model.gravity.length(),
+            torque_scale,
+        }
+    }
+
+    fn n_vars(&self) -> usize {
+        self.vars.len() + self.forces.count
+    }
+
+    fn work(&self) -> Work {
+        let nv = self.p.model.nv();
+        Work {
+            data: Data::new(self.p.model),
+            col: CollisionWorkspace::default(),
+            contacts: Vec::with_capacity(16),
+            q: vec![0.0; nv],
+            qd: vec![0.0; nv],
+            qdd: vec![0.0; nv],
+            gq: vec![0.0; nv],
+            gqd: vec![0.0; nv],
+            gqdd: vec![0.0; nv],
+            gf: Vec::with_capacity(16),
+            traj: self.base.clone(),
+        }
+    }
+
+    /// Forces (world, N) of interval k's held contacts at normalised time s, from x's β block.
+    fn force(&self, x: &[f64], k: usize, c: usize, s: f64) -> DVec3 {
+        let beta = &x[self.vars.len()..];
+        let (a, b) = (self.forces.start[k][c], self.forces.end[k][c]);
+        let mut f = DVec3::ZERO;
+        for (e, g) in self.edges[k][c].iter().enumerate() {
+            f += *g * ((1.0 - s) * beta[a + e] + s * beta[b + e]);
+        }
+        f * self.weight
+    }
+
+    /// Cost and (optionally) gradient blocks of interval k. `x` must already be scattered into
+    /// `w.traj`.
+    fn interval(&self, x: &[f64], k: usize, w: &mut Work, want_grad: bool) -> IntervalOut {
+        let p = self.p;
+        let model = p.model;
+        let nv = model.nv();
+        let st = &self.settings;
+        let inv_n = 1.0 / self.sample_count.max(1) as f64;
+        let held = &p.held[k];
+        let ne = self.forces.edges;
+        let mut out = IntervalOut {
+            cost: 0.0,
+            stats: FullDofStats::default(),
+            keys: if want_grad { vec![0.0; 4 * nv] } else { vec![] },
+            beta_start: if want_grad {
+                vec![0.0; held.len() * ne]
+            } else {
+                vec![]
+            },
+            beta_end: if want_grad {
+                vec![0.0; held.len() * ne]
+            } else {
+                vec![]
+            },
+        };
+        let col = CollisionCost {
+            model,
+            scene: p.scene,
+            pairs: p.pairs,
+            margin: st.margin,
+            self_weight: 1.0,
+        };
+        let (wf, wm) = (
+            st.balance_weight / (self.weight * self.weight),
+            st.balance_weight / (self.weight * self.weight * st.moment_lever * st.moment_lever),
+        );
+        let t0 = w.traj.times[k];
+        let h = w.traj.times[k + 1] - t0;
+        for (s, hw) in &self.samples[k] {
+            w.traj
+                .eval_into(t0 + s * h, &mut w.q, &mut w.qd, &mut w.qdd);
+            w.contacts.clear();
+            for (c, hc) in held.iter().enumerate() {
+                let bp = p.points[hc.point];
+                w.contacts.push(ContactForce {
+                    joint: bp.joint,
+                    point: bp.local,
+                    force: self.force(x, k, c, *s),
+                });
+            }
+            let r = if want_grad {
+                balance_derivatives(model, &mut w.data, &w.q, &w.qd, &w.qdd, &w.contacts)
+            } else {
+                balance_residual(model, &mut w.data, &w.q, &w.qd, &w.qdd, &w.contacts)
+            };
+            let com = w.data.com;
+            let (rf, rm) = (r.linear, r.angular);
+            let bal = wf * rf.length_squared() + wm * rm.length_squared();
+            out.stats.max_force_residual =
+                out.stats.max_force_residual.max(rf.length() / self.weight);
+            out.stats.max_moment_residual = out.stats.max_moment_residual.max(rm.length());
+            if want_grad {
+                let gfv = rf * (2.0 * wf * inv_n);
+                let gmv = rm * (2.0 * wm * inv_n);
+                let g6 = [gfv.x, gfv.y, gfv.z, gmv.x, gmv.y, gmv.z];
+                for c in 0..nv {
+                    let (mut a, mut b, mut d) = (0.0, 0.0, 0.0);
+                    for (row, g) in g6.iter().enumerate() {
+                        a += w.data.dbal_dq.data[row * nv + c] * g;
+                        b += w.data.dbal_dv.data[row * nv + c] * g;
+                        d += w.data.dbal_da.data[row * nv + c] * g;
+                    }
+                    w.gq[c] = a;
+                    w.gqd[c] = b;
+                    w.gqdd[c] = d;
+                }
+                // ∂/∂f of g_f·r_f + g_m·(r × f) = g_f + g_m × r.
+                w.gf.clear();
+                for ct in &w.contacts {
+                    let arm = w.data.omi[ct.joint].transform_point3(ct.point) - com;
+                    w.gf.push(gfv + gmv.cross(arm));
+                }
+                rnea_derivatives(model, &mut w.data, &w.q, &w.qd, &w.qdd, &w.contacts);
+            } else {
+                // balance_residual ran the RNEA with contacts: data.tau holds the torques.
+            }
+            // Torques (Eq. 7) and torque limits.
+            let mut torque = 0.0;
+            let mut over = 0.0;
+            for j in 0..nv {
+                if !model.joints[j].actuated {
+                    continue;
+                }
+                let (tau, scale) = (w.data.tau[j], self.torque_scale[j]);
+                let excess = (tau.abs() - model.joints[j].limits.effort).max(0.0);
+                torque += (tau / scale).powi(2);
+                over += (excess / scale).powi(2);
+                if want_grad {
+                    let hj = inv_n
+                        * (2.0 * st.torque_weight * tau / (scale * scale)
+                            + 2.0 * st.torque_limit_weight * excess * tau.signum()
+                                / (scale * scale));
+                    if hj != 0.0 {
+                        for c in 0..nv {
+                            w.gq[c] += w.data.dtau_dq.data[j * nv + c] * hj;
+                            w.gqd[c] += w.data.dtau_dv.data[j * nv + c] * hj;
+                            w.gqdd[c] += w.data.mass_matrix.data[j * nv + c] * hj;
+                        }
+                        // τ = … − Jᵀ f: ∂(h τ_j)/∂f = −h S_j × p for the contacts below j.
+                        for (ci, ct) in w.contacts.iter().enumerate() {
+                            if model.is_ancestor(j, ct.joint) {
+                                let pw = w.data.omi[ct.joint].transform_point3(ct.point);
+                                w.gf[ci] -= w.data.s[j].point_velocity(pw) * hj;
+                            }
+                        }
+                    }
+                }
+            }
+            // Slip of held points.
+            let mut slip = 0.0;
+            for hc in held {
+                let bp = p.points[hc.point];
+                let pw = w.data.omi[bp.joint].transform_point3(bp.local);
+                let d = pw - hc.target;
+                slip += d.length_squared();
+                out.stats.max_slip = out.stats.max_slip.max(d.length());
+                if want_grad {
+                    add_point_gradient(
+                        model,
+                        &w.data,
+                        bp.joint,
+                        pw,
+                        d,
+                        2.0 * st.slip_weight * inv_n,
+                        &mut w.gq,
+                    );
+                }
+            }
+            // Collisions (data.omi holds this sample's placements).
+            let rc = col.evaluate(
+                &w.data,
+                &p.skip_scene[k],
+                &mut w.col,
+                want_grad.then_some((&mut w.gq[..], st.collision_weight * inv_n)),
+            );
+            out.stats.max_penetration = out
+                .stats
+                .max_penetration
+                .max(rc.scene_penetration)
+                .max(rc.self_penetration);
+            let acc: f64 = w.qdd.iter().map(|a| a * a).sum();
+            if want_grad {
+                for c in 0..nv {
+                    w.gqdd[c] += 2.0 * st.acceleration_weight * inv_n * w.qdd[c];
+                }
+                for wi in 0..4 {
+                    let blk = &mut out.keys[wi * nv..(wi + 1) * nv];
+                    for c in 0..nv {
+                        blk[c] +=
+                            hw.pos[wi] * w.gq[c] + hw.vel[wi] * w.gqd[c] + hw.acc[wi] * w.gqdd[c];
+                    }
+                }
+                for (c, g) in w.gf.iter().enumerate() {
+                    for (e, edge) in self.edges[k][c].iter().enumerate() {
+                        let d = g.dot(*edge) * self.weight;
+                        out.beta_start[c * ne + e] += (1.0 - s) * d;
+                        out.beta_end[c * ne + e] += s * d;
+                    }
+                }
+            }
+            out.stats.balance += inv_n * bal;
+            out.stats.torque += inv_n * (st.torque_weight * torque + st.torque_limit_weight * over);
+            out.stats.slip += inv_n * st.slip_weight * slip;
+            out.stats.collision += inv_n * st.collision_weight * rc.cost;
+            out.stats.smoothness += inv_n * st.acceleration_weight * acc;
+            out.cost += inv_n
+                * (bal
+                    + st.torque_weight * torque
+                    + st.torque_limit_weight * over
+                    + st.slip_weight * slip
+                    + st.collision_weight * rc.cost
+                    + st.acceleration_weight * acc);
+        }
+        out
+    }
+
+    /// Cost, stats and gradient (when `grad` is given, length `n_vars`).
+    fn evaluate(&self, x: &[f64], grad: Option<&mut [f64]>) -> (f64, FullDofStats) {
+        let nv = self.p.model.nv();
+        let l = self.base.len();
+        let want = grad.is_some();
+        let intervals: Vec<usize> = (0..l - 1).collect();
+        let outs = par_map_init(
+            &intervals,
+            || self.work(),
+            |w, &k| {
+                self.vars.scatter_keyframes(x, &mut w.traj, k, k + 1);
+                self.interval(x, k, w, want)
+            },
+        );
+        let mut cost = 0.0;
+        let mut stats = FullDofStats::default();
+        let mut grad = grad;
+        if let Some(g) = grad.as_deref_mut() {
+            g.iter_mut().for_each(|v| *v = 0.0);
+        }
+        for (k, o) in outs.iter().enumerate() {
+            cost += o.cost;
+            stats.merge(&o.stats);
+            if let Some(g) = grad.as_deref_mut() {
+                let slots = [
+                    (k, Slot::Position),
+                    (k, Slot::Velocity),
+                    (k + 1, Slot::Position),
+                    (k + 1, Slot::Velocity),
+                ];
+                for (wi, (key, slot)) in slots.into_iter().enumerate() {
+                    for c in 0..nv {
+                        if let Some(v) = self.vars.var(key, slot, c) {
+                            g[v] += o.keys[wi * nv + c];
+                        }
+                    }
+                }
+                let off = self.vars.len();
+                let ne = self.forces.edges;
+                for c in 0..self.p.held[k].len() {
+                    for e in 0..ne {
+                        g[off + self.forces.start[k][c] + e] += o.beta_start[c * ne + e];
+                        g[off + self.forces.end[k][c] + e] += o.beta_end[c * ne + e];
+                    }
+                }
+            }
+        }
+        // Pull towards the reference keyframes.
+        for i in 0..l {
+            let wk = self.key_weight[i] / l as f64;
+            for c in 0..nv {
+                if let Some(v) = self.vars.var(i, Slot::Position, c) {
+                    let d = x[v] - self.reference[i * nv + c];
+                    cost += wk * d * d;
+                    if let Some(g) = grad.as_deref_mut() {
+                        g[v] += 2.0 * wk * d;
+                    }
+                }
+            }
+        }
+        (cost, stats)
+    }
+
+    /// Central-difference gradient over each variable's local support (the paper's scheme),
+    /// variables spread over the threads as in the paper's Sec. 4.4.
+    fn numerical_gradient(&self, x: &[f64], grad: &mut [f64]) -> f64 {
+        let (f0, _) = self.evaluate(x, None);
+        let h = 1e-6;
+        let idx: Vec<usize> = (0..x.len()).collect();
+        let init = || {
+            let mut w = self.work();
+            self.vars.scatter(x, &mut w.traj);
+            (w, x.to_vec())
+        };
+        let g = par_map_init(&idx, init, |(w, xp), &v| {
+            let orig = xp[v];
+            xp[v] = orig + h;
+            let fp = self.local_cost(xp, v, w);
+            xp[v] = orig - h;
+            let fm = self.local_cost(xp, v, w);
+            xp[v] = orig;
+            self.restore(xp, v, w);
+            (fp - fm) / (2.0 * h)
+        });
+        grad.copy_from_slice(&g);
+        f0
+    }
+
+    /// Puts variable v's keyframe back into `w.traj` after a perturbation.
+    fn restore(&self, x: &[f64], v: usize, w: &mut Work) {
+        if v < self.vars.len() {
+            let i = self.vars.owners[v].0;
+            self.vars.scatter_keyframes(x, &mut w.traj, i, i);
+        }
+    }
+
+    /// The part of the cost that variable v influences: the intervals next to its keyframe (or
+    /// its force interval) and its deviation term. `w.traj` must hold x except at v's keyframe.
+    fn local_cost(&self, x: &[f64], v: usize, w: &mut Work) -> f64 {
+        let nv = self.p.model.nv();
+        let l = self.base.len();
+        let mut cost = 0.0;
+        if v < self.vars.len() {
+            let (i, slot, c) = self.vars.owners[v];
+            self.vars.scatter_keyframes(x, &mut w.traj, i, i);
+            for k in [i.checked_sub(1), (i + 1 < l).then_some(i)]
+                .into_iter()
+                .flatten()
+            {
+                cost += self.interval(x, k, w, false).cost;
+            }
+            if slot == Slot::Position {
+                let d = x[v] - self.reference[i * nv + c];
+                cost += self.key_weight[i] / l as f64 * d * d;
+            }
+        } else {
+            for &k in &self.forces.intervals_of[v - self.vars.len()] {
+                cost += self.interval(x, k, w, false).cost;
+            }
+        }
+        cost
+    }
+
+    /// Initial β: per interval end, the friction-pyramid forces that best balance the motion
+    /// (`contact_forces`), shared values averaged.
+    fn initial_forces(&self, x: &mut [f64]) {
+        let p = self.p;
+        let model = p.model;
+        let mut w = self.work();
+        self.vars.scatter(&x[..self.vars.len()], &mut w.traj);
+        let mut fw = ForceWorkspace::default();
+        let fs = ForceSettings {
+            pyramid_edges: self.forces.edges,
+            ..Default::default()
+        };
+        let off = self.vars.len();
+        let mut sum = vec![0.0; self.forces.count];
+        let mut count = vec![0usize; self.forces.count];
+        for k in 0..p.held.len() {
+            if p.held[k].is_empty() {
+                continue;
+            }
+            for (end, t) in [(false, w.traj.times[k]), (true, w.traj.times[k + 1])] {
+                w.traj.eval_into(t, &mut w.q, &mut w.qd, &mut w.qdd);
+                let r0 = balance_residual(model, &mut w.data, &w.q, &w.qd, &w.qdd, &[]);
+                let com = w.data.com;
+                let pts: Vec<ContactPoint> = p.held[k]
+                    .iter()
+                    .map(|h| {
+                        let bp = p.points[h.point];
+                        ContactPoint {
+                            position: w.data.omi[bp.joint].transform_point3(bp.local),
+                            normal: h.normal,
+                            friction: self.settings.friction,
+                        }
+                    })
+                    .collect();
+                let sol = solve_contact_forces(
+                    &pts,
+                    com,
+                    -r0.linear,
+                    -r0.angular,
+                    self.weight,
+                    &fs,
+                    &mut fw,
+                );
+                let idx = if end {
+                    &self.forces.end[k]
+                } else {
+                    &self.forces.start[k]
+                };
+                for (c, &first) in idx.iter().enumerate() {
+                    for e in 0..self.forces.edges {
+                        sum[first + e] += sol.coefficients[c * self.forces.edges + e] / self.weight;
+                        count[first + e] += 1;
+                    }
+                }
+            }
+        }
+        for b in 0..self.forces.count {
+            x[off + b] = if count[b] > 0 {
+                sum[b] / count[b] as f64
+            } else {
+                0.0
+            };
+        }
+    }
+
+    fn force_trajectory(&self, x: &[f64]) -> ForceTrajectory {
+        let n = self.p.held.len();
+        let mut ft = ForceTrajectory {
+            start: Vec::with_capacity(n),
+            end: Vec::with_capacity(n),
+        };
+        for k in 0..n {
+            ft.start.push(
+                (0..self.p.held[k].len())
+                    .map(|c| self.force(x, k, c, 0.0))
+                    .collect(),
+            );
+            ft.end.push(
+                (0..self.p.held[k].len())
+                    .map(|c| self.force(x, k, c, 1.0))
+                    .collect(),
+            );
+        }
+        ft
+    }
+}
+
+/// Runs phase 3 from `initial` (the collision-free trajectory).
+pub fn full_dof(
+    problem: &FullDofProblem,
+    initial: &Trajectory,
+    settings: &FullDofSettings,
+    control: &Control,
+) -> FullDofResult {
+    let obj = Objective::new(problem, initial, settings);
+    let n = obj.n_vars();
+    let mut x = vec![0.0; n];
+    x[..obj.vars.len()].copy_from_slice(&obj.vars.gather(initial));
+    obj.initial_forces(&mut x);
+    let (mut lower, mut upper) = crate::planner::collision_free::bounds(problem.model, &obj.vars);
+    // Start inside the box: an input slightly over a limit would otherwise be clamped silently.
+    for (i, &(key, slot, c)) in obj.vars.owners.iter().enumerate() {
+        if slot == Slot::Position {
+            let v = initial.q[key * initial.nv + c];
+            lower[i] = lower[i].min(v);
+            upper[i] = upper[i].max(v);
+        } else {
+            let v = initial.qd[key * initial.nv + c];
+            lower[i] = lower[i].min(v);
+            upper[i] = upper[i].max(v);
+        }
+    }
+    lower.extend(std::iter::repeat_n(0.0, obj.forces.count));
+    upper.extend(std::iter::repeat_n(f64::INFINITY, obj.forces.count));
+    let last = Cell::new(FullDofStats::default());
+    let lb = LbfgsbSettings {
+        max_iterations: settings.max_iterations,
+        memory: 10,
+        ..Default::default()
+    };
+    let report = minimize(
+        &mut x,
+        &lower,
+        &upper,
+        &lb,
+        |x, g| {
+            let (c, s) = match settings.gradient {
+                Gradient::Analytic => obj.evaluate(x, Some(g)),
+                Gradient::Numerical => {
+                    let c = obj.numerical_gradient(x, g);
+                    (c, obj.evaluate(x, None).1)
+                }
+            };
+            last.set(s);
+            c
+        },
+        |it, cost| {
+            let s = last.get();
+            control.report(Progress {
+                phase: "phase3",
+                fraction: it as f64 / settings.max_iterations.max(1) as f64,
+                iteration: it,
+                costs: vec![
+                    ("total", cost),
+                    ("balance", s.balance),
+                    ("torque", s.torque),
+                    ("slip", s.slip),
+                    ("collision", s.collision),
+                ],
+            });
+            let done = s.max_force_residual <= settings.stop_force_residual
+                && s.max_slip <= settings.stop_slip
+                && s.max_penetration <= settings.stop_penetration;
+            if done || control.should_stop() {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        },
+    );
+    let mut trajectory = initial.clone();
+    obj.vars.scatter(&x[..obj.vars.len()], &mut trajectory);
+    let (_, stats) = obj.evaluate(&x, None);
+    FullDofResult {
+        trajectory,
+        forces: obj.force_trajectory(&x),
+        stats,
+        report,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Exposes the objective for gradient tests.
+    pub(crate) fn objective_gradient_check(
+        problem: &FullDofProblem,
+        initial: &Trajectory,
+        settings: &FullDofSettings,
+    ) -> (Vec<f64>, Vec<f64>) {
+        let obj = Objective::new(problem, initial, settings);
+        let mut x = vec![0.0; obj.n_vars()];
+        x[..obj.vars.len()].copy_from_slice(&obj.vars.gather(initial));
+        obj.initial_forces(&mut x);
+        // Perturb so that every term is active.
+        for (i, v) in x.iter_mut().enumerate() {
+            *v += 1e-3 * ((i * 7919 % 13) as f64 - 6.0);
+        }
+        let mut ga = vec![0.0; x.len()];
+        obj.evaluate(&x, Some(&mut ga));
+        let mut gn = vec![0.0; x.len()];
+        obj.numerical_gradient(&x, &mut gn);
+        (ga, gn)
+    }
+}
+
+#[cfg(test)]
+pub(crate) use tests::objective_gradient_check;
+
+#[cfg(test)]
+mod standing {
+    use super::*;
+    use crate::algorithm::forward_kinematics;
+    use crate::character::rocketbox::{build_rocketbox, RocketboxOptions};
+    use crate::planner::control::unbounded;
+    use crate::planner::min_jerk::{min_jerk, KeyPoses, KeyVelocities};
+
+    const URDF: &str = include_str!("../../tests/fixtures/itomp/rocketbox_male.urdf");
+
+    struct Setup {
+        model: Model,
+        scene: Scene,
+        pairs: SelfCollisionPairs,
+        points: Vec<BodyPoint>,
+        held: Vec<Vec<HeldContact>>,
+        skip: Vec<Vec<bool>>,
+        initial: Trajectory,
+        times: Vec<f64>,
+        keys: [usize; 2],
+    }
+
+    /// Rocketbox standing on both feet on flat ground (its q = 0 puts the soles at z = 0) with
+    /// the pelvis shifted by `offset` (m) from where the URDF puts it.
+    fn setup(offset: DVec3) -> Setup {
+        let model =
+            build_rocketbox(URDF, "rocketbox_male.urdf", &RocketboxOptions::default()).unwrap();
+        let nv = model.nv();
+        let mut q = vec![0.0; nv];
+        for (axis, &j) in model.root.translation.iter().enumerate() {
+            q[j] += offset[axis];
+        }
+        let mut data = Data::new(&model);
+        forward_kinematics(&model, &mut data, &vec![0.0; nv]);
+        let mut points = vec![];
+        let mut targets = vec![];
+        let mut skip_caps = vec![false; model.capsules.len()];
+        for (ei, ee) in model.end_effectors.iter().enumerate() {
+            if !matches!(
+                ee.limb,
+                crate::model::Limb::LeftFoot | crate::model::Limb::RightFoot
+            ) {
+                continue;
+            }
+            let fr = &model.frames[ee.frame];
+            for cp in &ee.contact_points {
+                let local = fr.placement.transform_point3(*cp);
+                targets.push(data.omi[fr.joint].transform_point3(local));
+                points.push(BodyPoint {
+                    effector: ei,
+                    joint: fr.joint,
+                    local,
+                });
+            }
+            for (ci, c) in model.capsules.iter().enumerate() {
+                if c.joint == fr.joint {
+                    skip_caps[ci] = true;
+                }
+            }
+        }
+        let held_all: Vec<HeldContact> = targets
+            .iter()
+            .enumerate()
+            .map(|(i, t)| HeldContact {
+                point: i,
+                target: *t,
+                normal: DVec3::Z,
+            })
+            .collect();
+        let poses = [q.clone(), q].concat();
+        let initial = min_jerk(
+            &KeyPoses {
+                nv,
+                poses: &poses,
+                durations: &[1.0],
+                free: None,
+            },
+            2,
+            KeyVelocities::Zero,
+        )
+        .unwrap();
+        let l = initial.len();
+        let scene = Scene::ground_plane(0.0).unwrap();
+        let pairs = SelfCollisionPairs::new(&model);
+        Setup {
+            pairs,
+            scene,
+            points,
+            held: vec![held_all; l - 1],
+            skip: vec![skip_caps; l - 1],
+            times: initial.frame_times(11),
+            keys: [0, l - 1],
+            initial,
+            model,
+        }
+    }
+
+    fn problem(s: &Setup) -> FullDofProblem<'_> {
+        FullDofProblem {
+            model: &s.model,
+            scene: &s.scene,
+            pairs: &s.pairs,
+            points: &s.points,
+            held: &s.held,
+            skip_scene: &s.skip,
+            key_keyframes: &s.keys,
+            sample_times: &s.times,
+        }
+    }
+
+    #[test]
+    fn analytic_gradient_matches_the_papers_numerical_one() {
+        let s = setup(DVec3::new(0.03, -0.02, -0.01));
+        let (ga, gn) =
+            objective_gradient_check(&problem(&s), &s.initial, &FullDofSettings::default());
+        let scale = gn.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut worst = (0.0, 0);
+        for (i, (a, n)) in ga.iter().zip(&gn).enumerate() {
+            let e = (a - n).abs() / (1e-3 * scale + n.abs());
+            if e > worst.0 {
+                worst = (e, i);
+            }
+        }
+        eprintln!(
+            "worst relative gradient error {:.2e} of {} variables (scale {scale:.3e})",
+            worst.0,
+            ga.len()
+        );
+        assert!(
+            worst.0 < 1e-3,
+            "variable {}: analytic {} vs numerical {} (scale {scale})",
+            worst.1,
+            ga[worst.1],
+            gn[worst.1]
+        );
+    }
+
+    #[test]
+    fn standing_still_balances_with_forces_that_carry_the_weight() {
+        // Start with the pelvis 4 cm forward: the optimiser must bring the centre of mass back
+        // over the feet (or find forces for it) until the residual vanishes.
+        let s = setup(DVec3::new(0.04, 0.0, 0.0));
+        let r = unbounded(|c| full_dof(&problem(&s), &s.initial, &FullDofSettings::default(), c));
+        eprintln!("{:?}\n{:?}", r.stats, r.report);
+        assert!(
+            r.stats.max_force_residual < 0.005,
+            "{:?} {:?}",
+            r.stats,
+            r.report
+        );
+        assert!(r.stats.max_slip < 0.002, "{:?}", r.stats);
+        let weight = s.model.total_mass() * 9.81;
+        for k in 0..r.forces.start.len() {
+            let fz: f64 = r.forces.at(k, 0.5).map(|f| f.z).sum();
+            assert!(
+                (fz - weight).abs() < 0.01 * weight,
+                "interval {k}: feet carry {fz} N of {weight} N"
+            );
+            for f in r.forces.at(k, 0.5) {
+                assert!(f.z >= 0.0 && f.truncate().length() <= 0.8 * f.z + 1e-9);
+            }
+        }
+    }
+}
