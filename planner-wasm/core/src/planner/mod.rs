@@ -12,3 +12,4 @@ pub mod control;
 pub mod full_dof;
 pub mod keyframe_vars;
 pub mod min_jerk;
+pub mod problem;
