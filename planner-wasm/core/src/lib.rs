@@ -24,6 +24,7 @@ pub mod optim;
 pub mod parallel;
 pub mod planner;
 pub mod rng;
+pub mod scenario;
 pub mod scene;
 pub mod spatial;
 pub mod test_models;

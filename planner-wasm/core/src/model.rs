@@ -291,11 +291,23 @@ impl Model {
         false
     }
 
-    /// A copy of this model carrying `payload` (its mass merged into the carrying body).
+    /// A copy of this model carrying `payload`: its mass merged into the carrying body, and its
+    /// capsule (if any) added to the collision capsules, excluded from self collision with the
+    /// capsules of the carrying body and its parent (the hand and forearm that hold it).
     pub fn with_payload(&self, payload: Payload) -> Model {
         let mut m = self.clone();
         let body = &mut m.joints[payload.joint].body;
         *body = body.add(&payload.inertia);
+        if let Some(c) = &payload.capsule {
+            let new = m.capsules.len();
+            let parent = m.joints[payload.joint].parent;
+            for (i, other) in m.capsules.iter().enumerate() {
+                if other.joint == payload.joint || Some(other.joint) == parent {
+                    m.self_collision_exclusions.push((i, new));
+                }
+            }
+            m.capsules.push(c.clone());
+        }
         m.payloads.push(payload);
         m
     }

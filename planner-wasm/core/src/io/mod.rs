@@ -9,6 +9,7 @@ pub mod bvh;
 pub mod collada;
 pub mod gltf_export;
 pub mod mesh;
+pub mod motion_csv;
 pub mod obj_export;
 pub mod rbprm;
 pub mod stl;

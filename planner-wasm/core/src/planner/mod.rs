@@ -4,6 +4,10 @@
 //! - `collision_cost`: the collision cost (Eq. 2) and its exact gradient;
 //! - `contact_forces`: the per-frame force solve inside friction pyramids;
 //! - `keyframe_vars`: the map between optimiser variables and keyframes;
+//! - `full_dof`: phase 3, full-DOF optimisation of joints and contact forces;
+//! - `schedule`: which contacts are held where, what moves in each segment;
+//! - `metrics`: per-frame quality measured independently of the optimisers;
+//! - `plan`: the pipeline; `params`: its parameters; `problem`: its input types;
 //! - `control`: time budget, cancellation and progress.
 pub mod collision_cost;
 pub mod collision_free;
@@ -11,5 +15,9 @@ pub mod contact_forces;
 pub mod control;
 pub mod full_dof;
 pub mod keyframe_vars;
+pub mod metrics;
 pub mod min_jerk;
+pub mod params;
+pub mod plan;
 pub mod problem;
+pub mod schedule;

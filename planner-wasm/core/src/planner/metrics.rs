@@ -1,0 +1,238 @@
+//! Per-frame quality of a sampled motion, measured independently of the optimiser's own cost:
+//! penetration (scene and self), balance residual, friction-cone and pull violations, contact
+//! slip, joint and torque limit violations, and torque cost.
+//!
+//! Forces come either from the plan (phase 3) or, for snapshots that have none (phases 1 and
+//! 2), from the best friction-pyramid forces for each frame (`contact_forces`): the most
+//! favourable reading of that motion's balance.
+
+use glam::DVec3;
+use serde::Serialize;
+
+use crate::algorithm::{balance_residual, forward_kinematics, ContactForce};
+use crate::collision::SelfCollisionPairs;
+use crate::data::Data;
+use crate::model::Model;
+use crate::planner::collision_cost::{CollisionCost, CollisionWorkspace};
+use crate::planner::contact_forces::{
+    solve_contact_forces, ContactPoint, ForceSettings, ForceWorkspace,
+};
+use crate::planner::full_dof::{BodyPoint, ForceTrajectory, HeldContact};
+use crate::scene::Scene;
+use crate::trajectory::Trajectory;
+
+/// Tolerance of the cone checks, relative to body weight (N/N).
+pub const CONE_TOLERANCE: f64 = 1e-6;
+
+/// Per-frame metrics, each a vector with one entry per output frame.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct FrameMetrics {
+    /// Deepest penetration of a body capsule into the scene (m).
+    pub penetration_m: Vec<f64>,
+    /// Deepest penetration between two body capsules (m).
+    pub self_penetration_m: Vec<f64>,
+    /// |Σ f + m g − m c̈| as % of body weight.
+    pub force_residual_pct_weight: Vec<f64>,
+    /// |Σ (p − c) × f − L̇_G| (N·m).
+    pub moment_residual_nm: Vec<f64>,
+    /// Contact forces outside their friction cone.
+    pub friction_cone_violations: Vec<usize>,
+    /// Contact forces that pull (negative normal component).
+    pub pull_violations: Vec<usize>,
+    /// Largest distance of a held contact point from its target (m).
+    pub contact_slip_m: Vec<f64>,
+    /// Joints outside their position limits.
+    pub joint_limit_violations: Vec<usize>,
+    /// Actuated joints over their torque limit.
+    pub torque_limit_violations: Vec<usize>,
+    /// Σ τ² over actuated joints (N²·m²).
+    pub torque_cost: Vec<f64>,
+}
+
+/// Maxima, RMS and counts over all frames (the `metrics` object of result.json).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct SummaryMetrics {
+    pub max_penetration_m: f64,
+    pub max_self_penetration_m: f64,
+    pub max_force_residual_pct_weight: f64,
+    pub rms_force_residual_pct_weight: f64,
+    pub max_moment_residual_nm: f64,
+    pub rms_moment_residual_nm: f64,
+    pub max_contact_slip_m: f64,
+    pub friction_cone_violations: usize,
+    pub pull_violations: usize,
+    pub joint_limit_violations: usize,
+    pub torque_limit_violations: usize,
+    /// RMS over frames of sqrt(mean τ² over actuated joints) (N·m).
+    pub rms_torque_nm: f64,
+}
+
+/// One frame's contact points and forces.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FrameContacts {
+    /// World position of every contact point (all points of the model, P).
+    pub positions: Vec<DVec3>,
+    /// Force on each point (world, N), zero when not held.
+    pub forces: Vec<DVec3>,
+    /// Held in this frame.
+    pub active: Vec<bool>,
+    /// Surface normal of held points (zero otherwise).
+    pub normals: Vec<DVec3>,
+}
+
+/// Where forces come from.
+pub enum ForceSource<'a> {
+    /// Phase 3's forces.
+    Planned(&'a ForceTrajectory),
+    /// The best pyramid forces per frame.
+    BestPerFrame,
+}
+
+/// Everything needed to measure a motion.
+pub struct MetricsProblem<'a> {
+    pub model: &'a Model,
+    pub scene: &'a Scene,
+    pub pairs: &'a SelfCollisionPairs,
+    pub points: &'a [BodyPoint],
+    /// Per keyframe interval of the trajectory.
+    pub held: &'a [Vec<HeldContact>],
+    pub skip_scene: &'a [Vec<bool>],
+    pub friction: f64,
+}
+
+/// Measures `traj` at `times`; returns the metrics and the contacts of each frame.
+pub fn measure(
+    p: &MetricsProblem,
+    traj: &Trajectory,
+    times: &[f64],
+    forces: ForceSource,
+) -> (FrameMetrics, SummaryMetrics, Vec<FrameContacts>) {
+    let model = p.model;
+    let nv = model.nv();
+    let weight = model.total_mass() * model.gravity.length();
+    let mut data = Data::new(model);
+    let mut col_ws = CollisionWorkspace::default();
+    let mut fws = ForceWorkspace::default();
+    let col = CollisionCost {
+        model,
+        scene: p.scene,
+        pairs: p.pairs,
+        margin: 0.0,
+        self_weight: 1.0,
+    };
+    let mut m = FrameMetrics::default();
+    let mut frames = Vec::with_capacity(times.len());
+    let mut contacts = vec![];
+    for &t in times {
+        let s = traj.eval(t);
+        let (k, u) = traj.locate(t);
+        forward_kinematics(model, &mut data, &s.q);
+        let held = &p.held[k];
+        let mut fc = FrameContacts {
+            positions: p
+                .points
+                .iter()
+                .map(|bp| data.omi[bp.joint].transform_point3(bp.local))
+                .collect(),
+            forces: vec![DVec3::ZERO; p.points.len()],
+            active: vec![false; p.points.len()],
+            normals: vec![DVec3::ZERO; p.points.len()],
+        };
+        let fs: Vec<DVec3> = match &forces {
+            ForceSource::Planned(ft) => ft.at(k, u).collect(),
+            ForceSource::BestPerFrame => {
+                let r0 = balance_residual(model, &mut data, &s.q, &s.qd, &s.qdd, &[]);
+                let pts: Vec<ContactPoint> = held
+                    .iter()
+                    .map(|h| ContactPoint {
+                        position: fc.positions[h.point],
+                        normal: h.normal,
+                        friction: p.friction,
+                    })
+                    .collect();
+                solve_contact_forces(
+                    &pts,
+                    data.com,
+                    -r0.linear,
+                    -r0.angular,
+                    weight,
+                    &ForceSettings::default(),
+                    &mut fws,
+                )
+                .forces
+            }
+        };
+        contacts.clear();
+        let (mut cone, mut pull, mut slip) = (0, 0, 0.0f64);
+        for (h, f) in held.iter().zip(&fs) {
+            let bp = p.points[h.point];
+            contacts.push(ContactForce {
+                joint: bp.joint,
+                point: bp.local,
+                force: *f,
+            });
+            fc.forces[h.point] = *f;
+            fc.active[h.point] = true;
+            fc.normals[h.point] = h.normal;
+            let fnormal = f.dot(h.normal);
+            let ft = (*f - h.normal * fnormal).length();
+            if fnormal < -CONE_TOLERANCE * weight {
+                pull += 1;
+            } else if ft > p.friction * fnormal.max(0.0) + CONE_TOLERANCE * weight {
+                cone += 1;
+            }
+            slip = slip.max(fc.positions[h.point].distance(h.target));
+        }
+        let r = balance_residual(model, &mut data, &s.q, &s.qd, &s.qdd, &contacts);
+        let (mut tcost, mut tviol) = (0.0, 0);
+        for (j, joint) in model.joints.iter().enumerate() {
+            if joint.actuated {
+                let tau = data.tau[j];
+                tcost += tau * tau;
+                if tau.abs() > joint.limits.effort * (1.0 + 1e-9) {
+                    tviol += 1;
+                }
+            }
+        }
+        let jl = (0..nv).filter(|&j| {
+            let l = &model.joints[j].limits;
+            s.q[j] < l.lower - 1e-9 || s.q[j] > l.upper + 1e-9
+        });
+        let rc = col.evaluate(&data, &p.skip_scene[k], &mut col_ws, None);
+        m.penetration_m.push(rc.scene_penetration);
+        m.self_penetration_m.push(rc.self_penetration);
+        m.force_residual_pct_weight
+            .push(100.0 * r.linear.length() / weight);
+        m.moment_residual_nm.push(r.angular.length());
+        m.friction_cone_violations.push(cone);
+        m.pull_violations.push(pull);
+        m.contact_slip_m.push(slip);
+        m.joint_limit_violations.push(jl.count());
+        m.torque_limit_violations.push(tviol);
+        m.torque_cost.push(tcost);
+        frames.push(fc);
+    }
+    let summary = summarize(model, &m);
+    (m, summary, frames)
+}
+
+fn summarize(model: &Model, m: &FrameMetrics) -> SummaryMetrics {
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
+    let nact = model.joints.iter().filter(|j| j.actuated).count().max(1) as f64;
+    let per_joint: Vec<f64> = m.torque_cost.iter().map(|c| (c / nact).sqrt()).collect();
+    SummaryMetrics {
+        max_penetration_m: max(&m.penetration_m),
+        max_self_penetration_m: max(&m.self_penetration_m),
+        max_force_residual_pct_weight: max(&m.force_residual_pct_weight),
+        rms_force_residual_pct_weight: rms(&m.force_residual_pct_weight),
+        max_moment_residual_nm: max(&m.moment_residual_nm),
+        rms_moment_residual_nm: rms(&m.moment_residual_nm),
+        max_contact_slip_m: max(&m.contact_slip_m),
+        friction_cone_violations: m.friction_cone_violations.iter().sum(),
+        pull_violations: m.pull_violations.iter().sum(),
+        joint_limit_violations: m.joint_limit_violations.iter().sum(),
+        torque_limit_violations: m.torque_limit_violations.iter().sum(),
+        rms_torque_nm: rms(&per_joint),
+    }
+}

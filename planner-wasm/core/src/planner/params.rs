@@ -1,0 +1,69 @@
+//! Parameters of a planning run (serde, every field defaulted, so a scenario names only what it
+//! changes).
+
+use serde::{Deserialize, Serialize};
+
+use crate::planner::collision_free::CollisionFreeSettings;
+use crate::planner::full_dof::{FullDofSettings, Gradient};
+use crate::planner::min_jerk::KeyVelocities;
+
+/// Which optimiser scheme runs phases 2 and 3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Solver {
+    /// Exact analytic gradients, friction-pyramid forces (Poise).
+    #[default]
+    Fast,
+    /// The paper's scheme: central numerical derivatives over each variable's local support,
+    /// L-BFGS with box constraints, on the same cost.
+    Paper,
+}
+
+/// All parameters of a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlanParams {
+    pub solver: Solver,
+    /// Target spacing of keyframes (s): m = round(T / spacing) − 1 inserted per segment of
+    /// duration T, at least 1.
+    pub keyframe_spacing_s: f64,
+    /// Velocities at the key poses in phase 1.
+    pub key_velocities: KeyVelocities,
+    /// Coulomb friction coefficient of every contact.
+    pub friction: f64,
+    /// Seed of every random choice (phase-2 restarts).
+    pub seed: u64,
+    /// Wall-clock budget of the whole run (s); optimisers stop at it and keep their best.
+    pub time_budget_s: f64,
+    pub collision_free: CollisionFreeSettings,
+    pub full_dof: FullDofSettings,
+}
+
+impl Default for PlanParams {
+    fn default() -> Self {
+        PlanParams {
+            solver: Solver::Fast,
+            keyframe_spacing_s: 0.15,
+            key_velocities: KeyVelocities::FreeLimbs,
+            friction: 0.8,
+            seed: 1,
+            time_budget_s: 120.0,
+            collision_free: CollisionFreeSettings::default(),
+            full_dof: FullDofSettings::default(),
+        }
+    }
+}
+
+impl PlanParams {
+    /// Phase-3 settings with this run's friction and solver applied.
+    pub fn full_dof_settings(&self) -> FullDofSettings {
+        FullDofSettings {
+            friction: self.friction,
+            gradient: match self.solver {
+                Solver::Fast => Gradient::Analytic,
+                Solver::Paper => Gradient::Numerical,
+            },
+            ..self.full_dof
+        }
+    }
+}

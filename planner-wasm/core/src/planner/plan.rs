@@ -1,0 +1,253 @@
+//! The whole pipeline: repaired key poses → phase 1 → phase 2 → phase 3 → sampled frames with
+//! metrics. Each phase's trajectory is kept as a snapshot (the paper's Fig. 6 ghosts).
+
+use serde::Serialize;
+
+use crate::collision::SelfCollisionPairs;
+use crate::model::Model;
+use crate::planner::collision_free::{collision_free, CollisionFreeProblem, SegmentReport};
+use crate::planner::control::{Control, Progress};
+use crate::planner::full_dof::{full_dof, BodyPoint, FullDofProblem, FullDofStats};
+use crate::planner::metrics::{
+    measure, ForceSource, FrameContacts, FrameMetrics, MetricsProblem, SummaryMetrics,
+};
+use crate::planner::min_jerk::{min_jerk, KeyPoses};
+use crate::planner::params::PlanParams;
+use crate::planner::problem::RepairedPose;
+use crate::planner::schedule::ContactSchedule;
+use crate::scene::Scene;
+use crate::trajectory::{Sample, Trajectory};
+use crate::{Error, Result};
+
+/// What to plan.
+pub struct PlanInput<'a> {
+    pub model: &'a Model,
+    pub scene: &'a Scene,
+    /// Repaired key poses (n ≥ 2).
+    pub poses: &'a [RepairedPose],
+    /// Segment durations (s), n − 1.
+    pub durations: &'a [f64],
+    /// Output frames (≥ 2), spread uniformly over the motion, first and last included.
+    pub frames: usize,
+    pub params: &'a PlanParams,
+}
+
+/// Milliseconds per phase (wall clock of the injected clock).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Timings {
+    pub phase1_ms: f64,
+    pub phase2_ms: f64,
+    pub phase3_ms: f64,
+    pub metrics_ms: f64,
+    pub total_ms: f64,
+}
+
+/// A trajectory with its measured quality.
+#[derive(Clone, Debug, Serialize)]
+pub struct Snapshot {
+    #[serde(skip)]
+    pub trajectory: Trajectory,
+    pub summary: SummaryMetrics,
+    pub per_frame: FrameMetrics,
+    #[serde(skip)]
+    pub contacts: Vec<FrameContacts>,
+}
+
+/// The result of a plan.
+#[derive(Clone, Debug, Serialize)]
+pub struct PlanOutput {
+    /// Output frame times (s).
+    pub times: Vec<f64>,
+    /// Sampled states of the final plan, one per frame.
+    #[serde(skip)]
+    pub samples: Vec<Sample>,
+    /// Every contact point of the character.
+    #[serde(skip)]
+    pub points: Vec<BodyPoint>,
+    /// Keyframes per segment inserted (m) and keyframe count (l).
+    pub inserted_per_segment: usize,
+    pub keyframes: usize,
+    /// Phase snapshots: initial (phase 1), collision-free (phase 2), final (phase 3).
+    pub initial: Snapshot,
+    pub collision_free: Snapshot,
+    #[serde(rename = "final")]
+    pub final_: Snapshot,
+    pub phase2: Vec<SegmentReport>,
+    pub phase3: FullDofStats,
+    pub phase3_iterations: usize,
+    pub phase3_stop: String,
+    pub timings: Timings,
+    /// True when the run was cancelled (the result is the best so far).
+    pub cancelled: bool,
+}
+
+/// Plans the motion through `input.poses`.
+pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput> {
+    let model = input.model;
+    let nv = model.nv();
+    let n = input.poses.len();
+    let start = (control.now)();
+    if n < 2 {
+        return Err(Error::new(
+            "plan",
+            "poses",
+            format!("needs at least 2 key poses, got {n}"),
+        ));
+    }
+    if input.durations.len() != n - 1 {
+        return Err(Error::new(
+            "plan",
+            "durations",
+            format!(
+                "{n} poses need {} durations, got {}",
+                n - 1,
+                input.durations.len()
+            ),
+        ));
+    }
+    if input.frames < 2 {
+        return Err(Error::new(
+            "plan",
+            "frames",
+            "needs at least 2 output frames",
+        ));
+    }
+    for (i, p) in input.poses.iter().enumerate() {
+        if p.q.len() != nv {
+            return Err(Error::new(
+                "plan",
+                format!("pose {i}"),
+                format!(
+                    "has {} values, the character has {nv} degrees of freedom",
+                    p.q.len()
+                ),
+            ));
+        }
+    }
+    let params = input.params;
+    let mean_t = input.durations.iter().sum::<f64>() / (n - 1) as f64;
+    let m = ((mean_t / params.keyframe_spacing_s.max(1e-3)).round() as usize)
+        .saturating_sub(1)
+        .clamp(1, 64);
+
+    // Phase 1.
+    let schedule = ContactSchedule::new(model, input.poses);
+    let poses: Vec<f64> = input
+        .poses
+        .iter()
+        .flat_map(|p| p.q.iter().copied())
+        .collect();
+    let mut free = vec![false; n * nv];
+    for (i, p) in input.poses.iter().enumerate() {
+        for (ei, ee) in model.end_effectors.iter().enumerate() {
+            if !p.contacts.iter().any(|c| c.effector == ei) {
+                for &j in &ee.chain {
+                    free[i * nv + j] = true;
+                }
+            }
+        }
+    }
+    let initial = min_jerk(
+        &KeyPoses {
+            nv,
+            poses: &poses,
+            durations: input.durations,
+            free: Some(&free),
+        },
+        m,
+        params.key_velocities,
+    )?;
+    let key_keyframes: Vec<usize> = (0..n).map(|j| j * (m + 1)).collect();
+    let (held, skip) = schedule.per_interval(&key_keyframes);
+    let times = initial.frame_times(input.frames);
+    let pairs = SelfCollisionPairs::new(model);
+    let t1 = (control.now)();
+    control.report(Progress {
+        phase: "phase1",
+        fraction: 1.0,
+        iteration: 0,
+        costs: vec![],
+    });
+
+    // Phase 2.
+    let cf_settings = crate::planner::collision_free::CollisionFreeSettings {
+        seed: params.seed,
+        ..params.collision_free
+    };
+    let p2 = CollisionFreeProblem {
+        model,
+        scene: input.scene,
+        pairs: &pairs,
+        key_keyframes: &key_keyframes,
+        segments: &schedule.segments,
+        sample_times: &times,
+    };
+    let (collision_free_traj, phase2) = collision_free(&p2, &initial, &cf_settings, control);
+    let t2 = (control.now)();
+
+    // Phase 3.
+    let p3 = FullDofProblem {
+        model,
+        scene: input.scene,
+        pairs: &pairs,
+        points: &schedule.points,
+        held: &held,
+        skip_scene: &skip,
+        key_keyframes: &key_keyframes,
+        sample_times: &times,
+    };
+    let result = full_dof(
+        &p3,
+        &collision_free_traj,
+        &params.full_dof_settings(),
+        control,
+    );
+    let t3 = (control.now)();
+
+    // Metrics of every snapshot, and the final frames.
+    let mp = MetricsProblem {
+        model,
+        scene: input.scene,
+        pairs: &pairs,
+        points: &schedule.points,
+        held: &held,
+        skip_scene: &skip,
+        friction: params.friction,
+    };
+    let snap = |traj: &Trajectory, src: ForceSource| {
+        let (per_frame, summary, contacts) = measure(&mp, traj, &times, src);
+        Snapshot {
+            trajectory: traj.clone(),
+            summary,
+            per_frame,
+            contacts,
+        }
+    };
+    let initial_snap = snap(&initial, ForceSource::BestPerFrame);
+    let cf_snap = snap(&collision_free_traj, ForceSource::BestPerFrame);
+    let final_snap = snap(&result.trajectory, ForceSource::Planned(&result.forces));
+    let samples = times.iter().map(|&t| result.trajectory.eval(t)).collect();
+    let t4 = (control.now)();
+    Ok(PlanOutput {
+        samples,
+        points: schedule.points.clone(),
+        inserted_per_segment: m,
+        keyframes: initial.len(),
+        initial: initial_snap,
+        collision_free: cf_snap,
+        final_: final_snap,
+        phase2,
+        phase3: result.stats,
+        phase3_iterations: result.report.iterations,
+        phase3_stop: format!("{:?}", result.report.stop),
+        timings: Timings {
+            phase1_ms: t1 - start,
+            phase2_ms: t2 - t1,
+            phase3_ms: t3 - t2,
+            metrics_ms: t4 - t3,
+            total_ms: t4 - start,
+        },
+        cancelled: control.cancelled(),
+        times,
+    })
+}

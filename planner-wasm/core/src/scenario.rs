@@ -1,0 +1,420 @@
+//! Scenario files: a planning problem described by the files it is made of.
+//!
+//! A scenario (`public/scenarios/<name>.json`, shared by the app and the CLI) names a character
+//! file, a key-pose file, scene files with their transforms, payloads, the frame count and the
+//! planner parameters. `load_scenario` reads it through a caller-supplied file reader (the CLI
+//! reads the disk, the browser fetches), so the core never touches a filesystem. Paths are
+//! relative to the scenario file.
+
+use glam::{DAffine3, DMat3, DVec3};
+use serde::{Deserialize, Serialize};
+
+use crate::character::from_bvh::{build_from_bvh, bvh_frame_to_q, BvhOptions};
+use crate::character::rocketbox::{build_rocketbox, pose_to_q, RocketboxOptions};
+use crate::io::bvh::parse_bvh;
+use crate::io::collada::read_collada;
+use crate::io::mesh::ReadLimits;
+use crate::io::rbprm::parse_pose_file;
+use crate::io::stl::read_stl;
+use crate::model::{Capsule, Inertia, Limb, Model, Payload};
+use crate::planner::params::PlanParams;
+use crate::planner::problem::{KeyPose, LimbContact};
+use crate::scene::{itomp_scene_transform, Scene, SceneBuilder};
+use crate::{Error, Result};
+
+/// The format tag of scenario files.
+pub const SCENARIO_FORMAT: &str = "poise-scenario";
+/// The version this build reads and writes.
+pub const SCENARIO_VERSION: u32 = 1;
+
+/// A scenario file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    /// Always "poise-scenario".
+    pub format: String,
+    /// File version (1).
+    pub version: u32,
+    /// Short name, e.g. "climb".
+    pub name: String,
+    /// Title shown to users.
+    pub title: String,
+    /// A sentence or two on what happens.
+    #[serde(default)]
+    pub description: String,
+    pub character: CharacterSpec,
+    pub poses: PosesSpec,
+    pub scene: SceneSpec,
+    /// Output frames of the whole motion (the paper's frame counts).
+    pub frames: usize,
+    /// Duration of the whole motion (s); segments share it equally.
+    pub duration_s: f64,
+    /// Extra masses carried by the character.
+    #[serde(default)]
+    pub payloads: Vec<PayloadSpec>,
+    /// Planner parameters (defaults where absent).
+    #[serde(default)]
+    pub params: PlanParams,
+    /// Where the data comes from and under which licence.
+    #[serde(default)]
+    pub credits: Vec<String>,
+}
+
+/// The character of a scenario.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum CharacterSpec {
+    /// The paper's character, `rocketbox_male.urdf`, with anthropometric masses.
+    RocketboxUrdf {
+        file: String,
+        #[serde(default = "default_mass")]
+        body_mass_kg: f64,
+    },
+    /// A character built from a BVH skeleton (CMU units by default).
+    Bvh {
+        file: String,
+        #[serde(default = "default_mass")]
+        body_mass_kg: f64,
+    },
+}
+
+fn default_mass() -> f64 {
+    75.0
+}
+
+/// Where the key poses come from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PosesSpec {
+    /// An RB-PRM / ITOMP key-pose file (`.prm`, `.path`) for the Rocketbox character. Its contact
+    /// columns, when present, are left foot, right foot, left hand, right hand.
+    Rbprm { file: String },
+    /// Frames of a BVH clip (the character's own file); contacts are detected.
+    BvhFrames { frames: Vec<usize> },
+}
+
+/// The scene: meshes from files plus primitives.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneSpec {
+    #[serde(default)]
+    pub meshes: Vec<MeshSpec>,
+    /// A solid ground below z (m), if any.
+    #[serde(default)]
+    pub ground_z: Option<f64>,
+    #[serde(default)]
+    pub boxes: Vec<BoxSpec>,
+}
+
+/// A mesh file placed in the world.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSpec {
+    /// `.dae` (COLLADA) or `.stl`.
+    pub file: String,
+    /// "itomp:<file name>" for the measured transform of an ITOMP scene, or absent for identity.
+    #[serde(default)]
+    pub transform: Option<String>,
+}
+
+/// An axis-aligned box (m, world).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    pub name: String,
+    pub center: [f64; 3],
+    pub half_extents: [f64; 3],
+}
+
+/// A payload carried by a limb: a box of uniform density fixed to the limb's end body.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadSpec {
+    pub name: String,
+    /// Which hand (or foot) carries it.
+    pub limb: Limb,
+    /// Mass (kg), > 0.
+    pub mass_kg: f64,
+    /// Box size (m).
+    pub size: [f64; 3],
+    /// Centre of the box from the limb's contact-patch centre, in the patch frame (m).
+    pub offset: [f64; 3],
+}
+
+/// A scenario ready to plan.
+pub struct LoadedScenario {
+    pub spec: ScenarioSpec,
+    pub model: Model,
+    pub scene: Scene,
+    pub poses: Vec<KeyPose>,
+    /// Segment durations (s), one per pair of consecutive poses.
+    pub durations: Vec<f64>,
+    /// The character's joint values for the BVH frames between the key poses (for naturalness
+    /// comparison), with their times (s); empty for other sources.
+    pub reference_motion: Vec<(f64, Vec<f64>)>,
+}
+
+/// Parses a scenario file.
+pub fn parse_scenario(text: &str, file: &str) -> Result<ScenarioSpec> {
+    let spec: ScenarioSpec = serde_json::from_str(text).map_err(|e| {
+        Error::new(
+            file,
+            format!("line {}, column {}", e.line(), e.column()),
+            e.to_string(),
+        )
+    })?;
+    if spec.format != SCENARIO_FORMAT {
+        return Err(Error::new(
+            file,
+            "format",
+            format!("expected \"{SCENARIO_FORMAT}\", got \"{}\"", spec.format),
+        ));
+    }
+    if spec.version != SCENARIO_VERSION {
+        return Err(Error::new(
+            file,
+            "version",
+            format!(
+                "this build reads version {SCENARIO_VERSION}, the file is version {}",
+                spec.version
+            ),
+        ));
+    }
+    if spec.frames < 2 || spec.frames > 100_000 {
+        return Err(Error::new(
+            file,
+            "frames",
+            format!("must be between 2 and 100000, got {}", spec.frames),
+        ));
+    }
+    if !(spec.duration_s > 0.0 && spec.duration_s.is_finite()) {
+        return Err(Error::new(
+            file,
+            "duration_s",
+            format!(
+                "must be a positive number of seconds, got {}",
+                spec.duration_s
+            ),
+        ));
+    }
+    Ok(spec)
+}
+
+/// Builds the model, scene and key poses of `spec`. `read(path)` returns a file's bytes, `path`
+/// relative to the scenario file.
+pub fn load_scenario(
+    spec: &ScenarioSpec,
+    read: &dyn Fn(&str) -> Result<Vec<u8>>,
+) -> Result<LoadedScenario> {
+    let text = |path: &str| -> Result<String> {
+        String::from_utf8(read(path)?).map_err(|_| Error::new(path, "", "is not UTF-8 text"))
+    };
+    let (mut model, poses, bvh_reference) = match (&spec.character, &spec.poses) {
+        (
+            CharacterSpec::RocketboxUrdf { file, body_mass_kg },
+            PosesSpec::Rbprm { file: pose_file },
+        ) => {
+            let mut opts = RocketboxOptions::default();
+            opts.body.body_mass = *body_mass_kg;
+            let model = build_rocketbox(&text(file)?, file, &opts)?;
+            let pf = parse_pose_file(&text(pose_file)?, pose_file)?;
+            let mut poses = Vec::with_capacity(pf.poses.len());
+            for (i, values) in pf.poses.iter().enumerate() {
+                let q = pose_to_q(&model, values, pose_file, i)?;
+                let contacts = match pf.contacts.get(i) {
+                    Some(records) => records
+                        .iter()
+                        .zip(Limb::ALL)
+                        .map(|(r, limb)| LimbContact {
+                            limb,
+                            active: Some(r.active),
+                            stated: r.active.then_some(r.position),
+                        })
+                        .collect(),
+                    None => vec![],
+                };
+                poses.push(KeyPose { q, contacts });
+            }
+            (model, poses, vec![])
+        }
+        (CharacterSpec::Bvh { file, body_mass_kg }, PosesSpec::BvhFrames { frames }) => {
+            let bvh = parse_bvh(&text(file)?, file)?;
+            let mut opts = BvhOptions::default();
+            opts.body.body_mass = *body_mass_kg;
+            let ch = build_from_bvh(&bvh, file, &opts)?;
+            let mut poses = vec![];
+            for &f in frames {
+                if f >= bvh.frames.len() {
+                    return Err(Error::new(
+                        file,
+                        format!("frame {f}"),
+                        format!("the clip has {} frames", bvh.frames.len()),
+                    ));
+                }
+                poses.push(KeyPose {
+                    q: bvh_frame_to_q(&ch, &bvh, f)?,
+                    contacts: vec![],
+                });
+            }
+            // The captured frames between the first and last key frame, timed from the first.
+            let mut reference = vec![];
+            if let (Some(&a), Some(&b)) = (frames.first(), frames.last()) {
+                for f in a..=b.min(bvh.frames.len() - 1) {
+                    reference.push((
+                        (f - a) as f64 * bvh.frame_time,
+                        bvh_frame_to_q(&ch, &bvh, f)?,
+                    ));
+                }
+            }
+            (ch.model, poses, reference)
+        }
+        _ => {
+            return Err(Error::new(
+                &spec.name,
+                "poses",
+                "this pose source does not fit this character kind",
+            ))
+        }
+    };
+    if poses.len() < 2 {
+        return Err(Error::new(
+            &spec.name,
+            "poses",
+            format!("a motion needs at least 2 key poses, got {}", poses.len()),
+        ));
+    }
+    for p in &spec.payloads {
+        model = model.with_payload(payload(&model, p, &spec.name)?);
+    }
+    let scene = build_scene(&spec.scene, read)?;
+    let n = poses.len();
+    let durations = vec![spec.duration_s / (n - 1) as f64; n - 1];
+    // A BVH reference is timed by the clip; rescale to the scenario's duration.
+    let reference_motion = match bvh_reference.last() {
+        Some((t_end, _)) if *t_end > 0.0 => {
+            let s = spec.duration_s / t_end;
+            bvh_reference.into_iter().map(|(t, q)| (t * s, q)).collect()
+        }
+        _ => vec![],
+    };
+    Ok(LoadedScenario {
+        spec: spec.clone(),
+        model,
+        scene,
+        poses,
+        durations,
+        reference_motion,
+    })
+}
+
+fn build_scene(spec: &SceneSpec, read: &dyn Fn(&str) -> Result<Vec<u8>>) -> Result<Scene> {
+    let mut sb = SceneBuilder::new();
+    let limits = ReadLimits::default();
+    for m in &spec.meshes {
+        let bytes = read(&m.file)?;
+        let transform = match &m.transform {
+            None => DAffine3::IDENTITY,
+            Some(t) => {
+                let name = t.strip_prefix("itomp:").ok_or_else(|| {
+                    Error::new(&m.file, "transform", format!("unknown transform \"{t}\""))
+                })?;
+                itomp_scene_transform(name).ok_or_else(|| {
+                    Error::new(
+                        &m.file,
+                        "transform",
+                        format!("no measured ITOMP transform for \"{name}\""),
+                    )
+                })?
+            }
+        };
+        let lower = m.file.to_ascii_lowercase();
+        if lower.ends_with(".dae") {
+            let text = String::from_utf8(bytes)
+                .map_err(|_| Error::new(&m.file, "", "is not UTF-8 text"))?;
+            let dae = read_collada(&text, &m.file, &limits)?;
+            sb.add_parts(&dae.parts, &transform)?;
+        } else if lower.ends_with(".stl") {
+            let part = read_stl(&bytes, &m.file, &limits)?;
+            sb.add_parts(&[part], &transform)?;
+        } else {
+            return Err(Error::new(&m.file, "", "scene meshes must be .dae or .stl"));
+        }
+    }
+    if let Some(z) = spec.ground_z {
+        sb.add_ground_plane(z)?;
+    }
+    for b in &spec.boxes {
+        sb.add_box(
+            &b.name,
+            DAffine3::from_translation(DVec3::from(b.center)),
+            DVec3::from(b.half_extents),
+        )?;
+    }
+    sb.build()
+}
+
+fn payload(model: &Model, p: &PayloadSpec, source: &str) -> Result<Payload> {
+    let loc = format!("payload \"{}\"", p.name);
+    if !(p.mass_kg > 0.0 && p.mass_kg.is_finite()) {
+        return Err(Error::new(
+            source,
+            loc,
+            format!("mass must be positive, got {}", p.mass_kg),
+        ));
+    }
+    if p.size.iter().any(|s| !(*s > 0.0 && s.is_finite())) {
+        return Err(Error::new(source, loc, "box size must be positive"));
+    }
+    let ee = model
+        .end_effector(p.limb)
+        .ok_or_else(|| Error::new(source, &loc, format!("the character has no {:?}", p.limb)))?;
+    let frame = &model.frames[ee.frame];
+    let n = ee.contact_points.len().max(1) as f64;
+    let centre = ee.contact_points.iter().copied().sum::<DVec3>() / n;
+    let local = frame
+        .placement
+        .transform_point3(centre + DVec3::from(p.offset));
+    let [x, y, z] = p.size;
+    let m = p.mass_kg;
+    let box_inertia =
+        DMat3::from_diagonal(DVec3::new(y * y + z * z, x * x + z * z, x * x + y * y) * (m / 12.0));
+    let r = frame.placement.matrix3;
+    let inertia = Inertia {
+        mass: m,
+        com: local,
+        inertia: r * box_inertia * r.transpose(),
+    };
+    let half = DVec3::from(p.size) * 0.5;
+    // A capsule along the box's longest axis, as wide as its second-longest half extent.
+    let axis = if x >= y && x >= z {
+        DVec3::X
+    } else if y >= z {
+        DVec3::Y
+    } else {
+        DVec3::Z
+    };
+    let long = half.dot(axis);
+    let radius = {
+        let mut e = [half.x, half.y, half.z];
+        e.sort_by(f64::total_cmp);
+        e[1]
+    };
+    let seg = (long - radius).max(0.0);
+    let capsule = Capsule {
+        name: p.name.clone(),
+        joint: frame.joint,
+        a: frame
+            .placement
+            .transform_point3(centre + DVec3::from(p.offset) - axis * seg),
+        b: frame
+            .placement
+            .transform_point3(centre + DVec3::from(p.offset) + axis * seg),
+        radius,
+    };
+    Ok(Payload {
+        name: p.name.clone(),
+        joint: frame.joint,
+        inertia,
+        capsule: Some(capsule),
+    })
+}
