@@ -137,6 +137,7 @@ pub struct Frame {
 
 /// Which limb an end-effector belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Limb {
     LeftFoot,
     RightFoot,

@@ -52,6 +52,9 @@ pub struct ScenarioSpec {
     /// Extra masses carried by the character.
     #[serde(default)]
     pub payloads: Vec<PayloadSpec>,
+    /// Contacts stated for particular key poses, overriding what the pose source says.
+    #[serde(default)]
+    pub contacts: Vec<StatedContact>,
     /// Planner parameters (defaults where absent).
     #[serde(default)]
     pub params: PlanParams,
@@ -124,6 +127,20 @@ pub struct BoxSpec {
     pub name: String,
     pub center: [f64; 3],
     pub half_extents: [f64; 3],
+}
+
+/// A contact stated for one key pose.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StatedContact {
+    /// Key pose index.
+    pub pose: usize,
+    pub limb: Limb,
+    /// Whether the limb touches the scene there.
+    pub active: bool,
+    /// Centre of its contact patch (world, m), when active.
+    #[serde(default)]
+    pub position: Option<[f64; 3]>,
 }
 
 /// A payload carried by a limb: a box of uniform density fixed to the limb's end body.
@@ -285,6 +302,23 @@ pub fn load_scenario(
     }
     for p in &spec.payloads {
         model = model.with_payload(payload(&model, p, &spec.name)?);
+    }
+    let mut poses = poses;
+    for c in &spec.contacts {
+        let n = poses.len();
+        let pose = poses.get_mut(c.pose).ok_or_else(|| {
+            Error::new(
+                &spec.name,
+                "contacts",
+                format!("pose {} does not exist ({n} poses)", c.pose),
+            )
+        })?;
+        pose.contacts.retain(|l| l.limb != c.limb);
+        pose.contacts.push(LimbContact {
+            limb: c.limb,
+            active: Some(c.active),
+            stated: c.position.map(DVec3::from),
+        });
     }
     let scene = build_scene(&spec.scene, read)?;
     let n = poses.len();

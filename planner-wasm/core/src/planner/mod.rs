@@ -11,6 +11,7 @@
 //! - `control`: time budget, cancellation and progress.
 pub mod collision_cost;
 pub mod collision_free;
+pub mod contact_detection;
 pub mod contact_forces;
 pub mod control;
 pub mod full_dof;

@@ -1,0 +1,56 @@
+//! Prints the foot contacts detected in a BVH clip, and its double-support frames:
+//! `cargo run -p poise-core --example foot_contacts -- public/mocap/131_02.bvh`.
+use poise_core::character::from_bvh::{build_from_bvh, bvh_frame_to_q, BvhOptions};
+use poise_core::io::bvh::parse_bvh;
+use poise_core::planner::contact_detection::{detect_contacts, DetectionSettings};
+
+fn main() {
+    let path = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "public/mocap/131_02.bvh".into());
+    let text = std::fs::read_to_string(&path).expect("read the BVH file");
+    let bvh = parse_bvh(&text, &path).unwrap_or_else(|e| panic!("{e}"));
+    let ch = build_from_bvh(&bvh, &path, &BvhOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let qs: Vec<Vec<f64>> = (0..bvh.frames.len())
+        .map(|f| bvh_frame_to_q(&ch, &bvh, f).unwrap())
+        .collect();
+    let det = detect_contacts(
+        &ch.model,
+        &qs,
+        bvh.frame_time,
+        &DetectionSettings::default(),
+    );
+    println!(
+        "ground z = {:.3} m, {} frames at {:.4} s",
+        det.ground_z,
+        qs.len(),
+        bvh.frame_time
+    );
+    for t in &det.tracks {
+        let mut runs = vec![];
+        let mut start = None;
+        for (f, d) in t.down.iter().enumerate() {
+            match (d, start) {
+                (true, None) => start = Some(f),
+                (false, Some(s)) => {
+                    runs.push((s, f - 1));
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(s) = start {
+            runs.push((s, t.down.len() - 1));
+        }
+        println!("{:?}: down in {:?}", t.limb, runs);
+    }
+    let ds = det.double_support();
+    let mut runs: Vec<(usize, usize)> = vec![];
+    for &f in &ds {
+        match runs.last_mut() {
+            Some(r) if r.1 + 1 == f => r.1 = f,
+            _ => runs.push((f, f)),
+        }
+    }
+    println!("double support: {} frames in runs {:?}", ds.len(), runs);
+}

@@ -1,0 +1,79 @@
+//! The built-in scenarios under `public/scenarios/` load from the repository's own files.
+
+use std::path::{Path, PathBuf};
+
+use poise_core::scenario::{load_scenario, parse_scenario, LoadedScenario};
+use poise_core::Error;
+
+fn scenario_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../public/scenarios")
+}
+
+fn load(name: &str) -> LoadedScenario {
+    let dir = scenario_dir();
+    let file = format!("{name}.json");
+    let text = std::fs::read_to_string(dir.join(&file)).unwrap();
+    let spec = parse_scenario(&text, &file).unwrap_or_else(|e| panic!("{e}"));
+    let read = |p: &str| std::fs::read(dir.join(p)).map_err(|e| Error::new(p, "", e.to_string()));
+    load_scenario(&spec, &read).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn rbprm_scenarios_load_with_the_papers_character_and_scenes() {
+    for (name, poses, tris) in [("climb", 22, 290), ("truck", 8, 484), ("crawl", 28, 26)] {
+        let s = load(name);
+        assert_eq!(s.model.nv(), 42, "{name}");
+        assert_eq!(s.poses.len(), poses, "{name}");
+        assert_eq!(s.scene.triangle_count(), tris, "{name}");
+        assert_eq!(s.durations.len(), poses - 1);
+        assert!((s.durations.iter().sum::<f64>() - s.spec.duration_s).abs() < 1e-9);
+    }
+    // climb.path and dodge_short.prm state contacts; truck.prm has none (they are detected).
+    assert!(load("climb").poses.iter().all(|p| p.contacts.len() == 4));
+    assert!(load("truck").poses.iter().all(|p| p.contacts.is_empty()));
+}
+
+#[test]
+fn mocap_scenarios_carry_their_payloads() {
+    let walk = load("walk");
+    let suitcase = load("suitcase");
+    let beam = load("iron-beam");
+    assert_eq!(walk.poses.len(), 2);
+    assert!(
+        walk.model.nv() >= 50,
+        "a full-body mocap character, got {} dof",
+        walk.model.nv()
+    );
+    assert!((walk.model.total_mass() - 75.0).abs() < 1e-9);
+    assert!((suitcase.model.total_mass() - 90.0).abs() < 1e-9);
+    assert!((beam.model.total_mass() - 100.0).abs() < 1e-9);
+    assert_eq!(suitcase.model.capsules.len(), walk.model.capsules.len() + 1);
+    // The captured frames between the two key poses are the naturalness reference.
+    assert_eq!(walk.reference_motion.len(), 91);
+    assert!((walk.reference_motion.last().unwrap().0 - 0.75).abs() < 1e-9);
+}
+
+#[test]
+fn a_malformed_scenario_names_the_file_and_the_problem() {
+    let e = parse_scenario(
+        "{\"format\": \"poise-scenario\", \"version\": 1",
+        "broken.json",
+    )
+    .unwrap_err();
+    assert_eq!(e.source, "broken.json");
+    assert!(e.location.starts_with("line 1"), "{e}");
+    let text = std::fs::read_to_string(scenario_dir().join("walk.json"))
+        .unwrap()
+        .replace("\"frames\": 64", "\"frames\": 1");
+    let e = parse_scenario(&text, "walk.json").unwrap_err();
+    assert_eq!(e.location, "frames");
+    let spec = parse_scenario(
+        &std::fs::read_to_string(scenario_dir().join("climb.json")).unwrap(),
+        "climb.json",
+    )
+    .unwrap();
+    let e = load_scenario(&spec, &|p: &str| Err(Error::new(p, "", "not found")))
+        .err()
+        .unwrap();
+    assert_eq!(e.source, "../characters/rocketbox_male.urdf");
+}
