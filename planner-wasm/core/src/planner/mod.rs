@@ -14,6 +14,7 @@ pub mod collision_free;
 pub mod contact_detection;
 pub mod contact_forces;
 pub mod control;
+pub mod display;
 pub mod full_dof;
 pub mod keyframe_vars;
 pub mod metrics;
