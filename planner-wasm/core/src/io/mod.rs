@@ -12,6 +12,7 @@ pub mod mesh;
 pub mod motion_csv;
 pub mod obj_export;
 pub mod rbprm;
+pub mod result_json;
 pub mod stl;
 pub mod urdf;
 pub mod urdf_export;

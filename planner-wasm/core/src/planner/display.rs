@@ -24,7 +24,15 @@ pub fn display_frames<'a>(model: &Model, qs: impl IntoIterator<Item = &'a [f64]>
         forward_kinematics(model, &mut data, q);
         for pose in &data.omi {
             let r = DQuat::from_mat3(&pose.matrix3).normalize();
-            out.body_poses.extend([pose.translation.x, pose.translation.y, pose.translation.z, r.x, r.y, r.z, r.w]);
+            out.body_poses.extend([
+                pose.translation.x,
+                pose.translation.y,
+                pose.translation.z,
+                r.x,
+                r.y,
+                r.z,
+                r.w,
+            ]);
         }
         let c = center_of_mass(model, &mut data, q);
         out.com.extend([c.x, c.y, c.z]);

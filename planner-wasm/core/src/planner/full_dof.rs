@@ -37,7 +37,7 @@ use crate::collision::SelfCollisionPairs;
 use crate::data::Data;
 use crate::model::Model;
 use crate::optim::lbfgsb::{minimize, LbfgsbReport, LbfgsbSettings};
-use crate::parallel::par_map_init;
+use crate::parallel::{par_map, par_map_init};
 use crate::planner::collision_cost::{add_point_gradient, CollisionCost, CollisionWorkspace};
 use crate::planner::contact_forces::{
     pyramid_edges, solve_contact_forces, ContactPoint, ForceSettings, ForceWorkspace,
@@ -285,7 +285,12 @@ struct Objective<'p, 'a> {
     base: Trajectory,
     weight: f64,
     torque_scale: Vec<f64>,
+    /// Scratch workspaces reused across evaluations (one per concurrent task).
+    pool: std::sync::Mutex<Vec<Work>>,
 }
+
+/// Intervals per parallel task: a fixed number, so the split does not depend on the threads.
+const INTERVALS_PER_TASK: usize = 4;
 
 struct Work {
     data: Data,
@@ -377,6 +382,22 @@ impl<'p, 'a> Objective<'p, 'a> {
             base: initial.clone(),
             weight: model.total_mass() * model.gravity.length(),
             torque_scale,
+            pool: std::sync::Mutex::new(vec![]),
+        }
+    }
+
+    /// A workspace from the pool (or a new one); give it back with `put`.
+    fn take(&self) -> Work {
+        self.pool
+            .lock()
+            .ok()
+            .and_then(|mut p| p.pop())
+            .unwrap_or_else(|| self.work())
+    }
+
+    fn put(&self, w: Work) {
+        if let Ok(mut p) = self.pool.lock() {
+            p.push(w);
         }
     }
 
@@ -603,15 +624,19 @@ impl<'p, 'a> Objective<'p, 'a> {
         let nv = self.p.model.nv();
         let l = self.base.len();
         let want = grad.is_some();
-        let intervals: Vec<usize> = (0..l - 1).collect();
-        let outs = par_map_init(
-            &intervals,
-            || self.work(),
-            |w, &k| {
-                self.vars.scatter_keyframes(x, &mut w.traj, k, k + 1);
-                self.interval(x, k, w, want)
-            },
-        );
+        let chunks: Vec<usize> = (0..(l - 1).div_ceil(INTERVALS_PER_TASK)).collect();
+        let outs: Vec<IntervalOut> = par_map(&chunks, |&c| {
+            let mut w = self.take();
+            let range = c * INTERVALS_PER_TASK..((c + 1) * INTERVALS_PER_TASK).min(l - 1);
+            self.vars
+                .scatter_keyframes(x, &mut w.traj, range.start, range.end);
+            let outs: Vec<IntervalOut> = range.map(|k| self.interval(x, k, &mut w, want)).collect();
+            self.put(w);
+            outs
+        })
+        .into_iter()
+        .flatten()
+        .collect();
         let mut cost = 0.0;
         let mut stats = FullDofStats::default();
         let mut grad = grad;
