@@ -1,0 +1,110 @@
+import { IDBFactory } from 'fake-indexeddb';
+import { afterEach, describe, expect, it, vi } from 'vitest';
+import { AutosaveStore, checksum, Debouncer } from './Autosave';
+import { newProject, type Project } from './Project';
+import { SCENARIO_IDS } from './scenarios';
+
+function project(scenario: string, duration = 1): Project {
+  const p = newProject(scenario);
+  return { ...p, keyPoses: [{ ...p.keyPoses[0], duration }] };
+}
+
+describe('checksum', () => {
+  it('changes with any character', () => {
+    expect(checksum('abc')).toMatch(/^[0-9a-f]{8}$/);
+    expect(checksum('abc')).toBe(checksum('abc'));
+    expect(checksum('abc')).not.toBe(checksum('abd'));
+    expect(checksum('')).toBe('811c9dc5');
+  });
+});
+
+describe('AutosaveStore', () => {
+  let t = 1000;
+  const store = () => new AutosaveStore(new IDBFactory(), 3, SCENARIO_IDS, () => t++);
+
+  it('keeps the newest three versions and restores the newest', async () => {
+    const s = store();
+    for (const [i, sc] of ['flat', 'truck', 'dodge', 'tunnel', 'stepladder'].entries()) await s.save(project(sc, i + 1));
+    const recs = await s.list();
+    expect(recs.map((r) => r.seq)).toEqual([5, 4, 3]);
+    const r = await s.recover();
+    expect(r.newest).toBe(true);
+    expect(r.project?.scenario).toBe('stepladder');
+    expect(r.savedAt).toBe(recs[0].savedAt);
+    expect(r.rejected).toEqual([]);
+  });
+
+  it('skips a corrupted newest record (checksum) and offers the previous one', async () => {
+    const s = store();
+    await s.save(project('flat'));
+    await s.save(project('truck'));
+    const [newest] = await s.list();
+    await s.putRaw({ ...newest, text: newest.text.replace('truck', 'dodge') });
+    const r = await s.recover();
+    expect(r.newest).toBe(false);
+    expect(r.project?.scenario).toBe('flat');
+    expect(r.rejected[0]).toMatch(/autosave 2: checksum mismatch/);
+  });
+
+  it('skips a record that has a right checksum but does not validate', async () => {
+    const s = store();
+    await s.save(project('flat'));
+    const text = '{"format":"poise-project","version":1}';
+    await s.putRaw({ seq: 9, savedAt: 5, text, checksum: checksum(text) });
+    const r = await s.recover();
+    expect(r.project?.scenario).toBe('flat');
+    expect(r.rejected[0]).toMatch(/autosave 9: scenario must be a non-empty string/);
+  });
+
+  it('finds nothing in an empty or wholly corrupt database', async () => {
+    const s = store();
+    expect(await s.recover()).toEqual({ newest: false, rejected: [] });
+    await s.putRaw({ seq: 1, savedAt: 1, text: 'garbage', checksum: 'x' });
+    const r = await s.recover();
+    expect(r.project).toBeUndefined();
+    expect(r.rejected).toHaveLength(1);
+    await s.clear();
+    expect(await s.list()).toEqual([]);
+  });
+
+  it('persists across connections to the same database', async () => {
+    const f = new IDBFactory();
+    const a = new AutosaveStore(f, 3, SCENARIO_IDS);
+    await a.save(project('dodge'));
+    a.close();
+    const b = new AutosaveStore(f, 3, SCENARIO_IDS);
+    expect((await b.recover()).project?.scenario).toBe('dodge');
+  });
+});
+
+describe('Debouncer', () => {
+  afterEach(() => vi.useRealTimers());
+  it('runs once, a delay after the last poke', () => {
+    vi.useFakeTimers();
+    const fn = vi.fn();
+    const d = new Debouncer(fn, 1000);
+    d.poke();
+    vi.advanceTimersByTime(600);
+    d.poke();
+    vi.advanceTimersByTime(600);
+    expect(fn).not.toHaveBeenCalled();
+    expect(d.pending).toBe(true);
+    vi.advanceTimersByTime(400);
+    expect(fn).toHaveBeenCalledTimes(1);
+    expect(d.pending).toBe(false);
+  });
+  it('flush runs a pending call now; cancel drops it', () => {
+    vi.useFakeTimers();
+    const fn = vi.fn();
+    const d = new Debouncer(fn, 1000);
+    d.flush();
+    expect(fn).not.toHaveBeenCalled();
+    d.poke();
+    d.flush();
+    expect(fn).toHaveBeenCalledTimes(1);
+    d.poke();
+    d.cancel();
+    vi.advanceTimersByTime(2000);
+    expect(fn).toHaveBeenCalledTimes(1);
+  });
+});

@@ -1,0 +1,250 @@
+/**
+ * The serialisable project: what the user edits and what is saved (`.poise.json`, autosave).
+ *
+ * Frames and units: positions are in the planner world frame (z-up, x forward, y left, metres);
+ * times in seconds; masses in kilograms; angles (inside `q`) in radians, lengths in metres, in the
+ * planner's joint order (see `CharacterInfo.jointNames`).
+ *
+ * The project is plain JSON data, treated as immutable: every edit makes a new object (see
+ * `Store` and `commands.ts`), so old versions can be kept for undo without copying.
+ */
+
+/** A limb that can make contact. Same strings as `ContactPointInfo.limb` in `planner/motion.ts`. */
+export type Limb = 'left_foot' | 'right_foot' | 'left_hand' | 'right_hand';
+
+/** Every limb, in the order chips are shown: LF, RF, LH, RH. */
+export const LIMBS: readonly Limb[] = ['left_foot', 'right_foot', 'left_hand', 'right_hand'];
+
+/** Short chip labels and long names of the limbs. */
+export const LIMB_SHORT: Record<Limb, string> = { left_foot: 'LF', right_foot: 'RF', left_hand: 'LH', right_hand: 'RH' };
+export const LIMB_NAME: Record<Limb, string> = {
+  left_foot: 'left foot', right_foot: 'right foot', left_hand: 'left hand', right_hand: 'right hand',
+};
+
+/** One limb's contact in a key pose. */
+export interface KeyContact {
+  limb: Limb;
+  /** Whether the limb is in contact (supports the body) in this key pose. */
+  active: boolean;
+  /**
+   * Where the contact patch's centre should be (planner world frame, m). Absent: wherever the
+   * key pose's configuration puts the end-effector.
+   */
+  position?: [number, number, number];
+}
+
+/** A key pose: a configuration of the character with its contacts, and the time to the next one. */
+export interface KeyPose {
+  /** Unique within the project, stable across edits (e.g. "k3"). */
+  id: string;
+  /**
+   * Configuration, one value per degree of freedom (length `nv` of the character; rad for
+   * revolute joints, m for prismatic ones, floating base first: x, y, z, then three rotations).
+   * Empty (`[]`) means the character's rest configuration. All non-empty `q` of a project have
+   * the same length.
+   */
+  q: number[];
+  /** At most one entry per limb; a limb without an entry is not in contact. */
+  contacts: KeyContact[];
+  /**
+   * Duration (s, > 0) of the segment from this key pose to the next one. The last key pose's
+   * duration is kept (it is used again if a pose is added after it) but does not count.
+   */
+  duration: number;
+}
+
+/** Extra mass the character carries (a suitcase, a beam). */
+export interface ProjectPayload {
+  /** Display name, e.g. "suitcase". */
+  name: string;
+  /** Name of the body (joint) that carries it, as in `CharacterInfo.jointNames`. */
+  body: string;
+  /** Mass (kg, > 0). */
+  mass: number;
+  /** Centre of mass of the payload in that body's frame (m). */
+  offset: [number, number, number];
+}
+
+/** Planner settings of the project. */
+export interface ProjectSettings {
+  /** Frame rate (frames/s) at which the planned motion is sampled, 10..240. */
+  frameRate: number;
+  /** Friction coefficient μ of the ground and the scene's surfaces (dimensionless, 0..2). */
+  friction: number;
+}
+
+/** The project file, version 1. */
+export interface Project {
+  format: 'poise-project';
+  version: 1;
+  /** Scenario id (see `scenarios.ts`): the scene the character moves in. */
+  scenario: string;
+  /** Key poses in time order; at least one. */
+  keyPoses: KeyPose[];
+  payloads: ProjectPayload[];
+  settings: ProjectSettings;
+}
+
+export const PROJECT_FORMAT = 'poise-project';
+export const PROJECT_VERSION = 1;
+export const DEFAULT_SETTINGS: ProjectSettings = { frameRate: 30, friction: 0.7 };
+
+/** A fresh project: the given scenario, one key pose at rest standing on both feet. */
+export function newProject(scenario: string): Project {
+  return {
+    format: PROJECT_FORMAT,
+    version: PROJECT_VERSION,
+    scenario,
+    keyPoses: [{ id: 'k1', q: [], contacts: standingContacts(), duration: 1 }],
+    payloads: [],
+    settings: { ...DEFAULT_SETTINGS },
+  };
+}
+
+/** Both feet active, hands free. */
+export function standingContacts(): KeyContact[] {
+  return [{ limb: 'left_foot', active: true }, { limb: 'right_foot', active: true }];
+}
+
+/** The total duration (s) of the key-pose timeline: every segment but the last pose's. */
+export function timelineDuration(p: Project): number {
+  let d = 0;
+  for (let i = 0; i + 1 < p.keyPoses.length; i++) d += p.keyPoses[i].duration;
+  return d;
+}
+
+/** A project id not yet used: "k" + the smallest integer above every numeric suffix in use. */
+export function freshKeyPoseId(p: Project): string {
+  let max = 0;
+  for (const k of p.keyPoses) {
+    const m = /^k(\d+)$/.exec(k.id);
+    if (m) max = Math.max(max, Number(m[1]));
+  }
+  return `k${max + 1}`;
+}
+
+/** Whether a limb is in contact in a key pose. */
+export function isContactActive(k: KeyPose, limb: Limb): boolean {
+  return k.contacts.some((c) => c.limb === limb && c.active);
+}
+
+/** A validation failure: `path` names the field (e.g. `keyPoses[1].duration`). */
+export class ProjectError extends Error {
+  constructor(readonly path: string, readonly problem: string) {
+    super(path ? `${path} ${problem}` : problem);
+    this.name = 'ProjectError';
+  }
+}
+
+type Json = unknown;
+const isObj = (v: Json): v is Record<string, Json> => typeof v === 'object' && v !== null && !Array.isArray(v);
+const isNum = (v: Json): v is number => typeof v === 'number' && Number.isFinite(v);
+
+function num(v: Json, path: string, lo: number, hi: number, unit: string): number {
+  if (!isNum(v)) throw new ProjectError(path, `must be a number${unit ? ` (${unit})` : ''}, got ${describe(v)}`);
+  if (v < lo || v > hi) throw new ProjectError(path, `must be between ${lo} and ${hi}${unit ? ` ${unit}` : ''}, got ${v}`);
+  return v;
+}
+
+function vec3(v: Json, path: string): [number, number, number] {
+  if (!Array.isArray(v) || v.length !== 3) throw new ProjectError(path, `must be [x, y, z] (m), got ${describe(v)}`);
+  return [num(v[0], `${path}[0]`, -1e4, 1e4, 'm'), num(v[1], `${path}[1]`, -1e4, 1e4, 'm'), num(v[2], `${path}[2]`, -1e4, 1e4, 'm')];
+}
+
+function str(v: Json, path: string): string {
+  if (typeof v !== 'string' || v.length === 0) throw new ProjectError(path, `must be a non-empty string, got ${describe(v)}`);
+  return v;
+}
+
+function describe(v: Json): string {
+  if (v === undefined) return 'nothing';
+  if (Array.isArray(v)) return `an array of ${v.length}`;
+  if (isObj(v)) return 'an object';
+  const s = JSON.stringify(v);
+  return s.length > 40 ? `${s.slice(0, 40)}…` : s;
+}
+
+/**
+ * Checks parsed JSON against the format and returns a clean copy (unknown fields dropped).
+ * Throws a `ProjectError` naming the first wrong field. `knownScenarios`, when given, must
+ * contain the project's scenario.
+ */
+export function validateProject(v: Json, knownScenarios?: readonly string[]): Project {
+  if (!isObj(v)) throw new ProjectError('', `a project must be a JSON object, got ${describe(v)}`);
+  if (v.format !== PROJECT_FORMAT) throw new ProjectError('format', `must be "${PROJECT_FORMAT}", got ${describe(v.format)}`);
+  if (v.version !== PROJECT_VERSION) {
+    throw new ProjectError('version', `must be ${PROJECT_VERSION} (this app reads version ${PROJECT_VERSION}), got ${describe(v.version)}`);
+  }
+  const scenario = str(v.scenario, 'scenario');
+  if (knownScenarios && !knownScenarios.includes(scenario)) {
+    throw new ProjectError('scenario', `must be one of ${knownScenarios.map((s) => `"${s}"`).join(', ')}, got "${scenario}"`);
+  }
+  if (!Array.isArray(v.keyPoses)) throw new ProjectError('keyPoses', `must be an array, got ${describe(v.keyPoses)}`);
+  if (v.keyPoses.length === 0) throw new ProjectError('keyPoses', 'must hold at least one key pose');
+  const ids = new Set<string>();
+  let nv = -1;
+  const keyPoses = v.keyPoses.map((k, i): KeyPose => {
+    const at = `keyPoses[${i}]`;
+    if (!isObj(k)) throw new ProjectError(at, `must be an object, got ${describe(k)}`);
+    const id = str(k.id, `${at}.id`);
+    if (ids.has(id)) throw new ProjectError(`${at}.id`, `"${id}" is used twice`);
+    ids.add(id);
+    if (!Array.isArray(k.q)) throw new ProjectError(`${at}.q`, `must be an array of numbers, got ${describe(k.q)}`);
+    const q = k.q.map((x, j) => num(x, `${at}.q[${j}]`, -1e4, 1e4, ''));
+    if (q.length > 0) {
+      if (nv >= 0 && q.length !== nv) throw new ProjectError(`${at}.q`, `has ${q.length} values but an earlier key pose has ${nv}`);
+      nv = q.length;
+    }
+    if (!Array.isArray(k.contacts)) throw new ProjectError(`${at}.contacts`, `must be an array, got ${describe(k.contacts)}`);
+    const limbs = new Set<Limb>();
+    const contacts = k.contacts.map((c, j): KeyContact => {
+      const cat = `${at}.contacts[${j}]`;
+      if (!isObj(c)) throw new ProjectError(cat, `must be an object, got ${describe(c)}`);
+      if (!LIMBS.includes(c.limb as Limb)) {
+        throw new ProjectError(`${cat}.limb`, `must be one of ${LIMBS.join(', ')}, got ${describe(c.limb)}`);
+      }
+      const limb = c.limb as Limb;
+      if (limbs.has(limb)) throw new ProjectError(`${cat}.limb`, `${limb} appears twice in this key pose`);
+      limbs.add(limb);
+      if (typeof c.active !== 'boolean') throw new ProjectError(`${cat}.active`, `must be true or false, got ${describe(c.active)}`);
+      const out: KeyContact = { limb, active: c.active };
+      if (c.position !== undefined) out.position = vec3(c.position, `${cat}.position`);
+      return out;
+    });
+    const duration = num(k.duration, `${at}.duration`, 1e-3, 3600, 's');
+    return { id, q, contacts, duration };
+  });
+  if (!Array.isArray(v.payloads)) throw new ProjectError('payloads', `must be an array, got ${describe(v.payloads)}`);
+  const payloads = v.payloads.map((p, i): ProjectPayload => {
+    const at = `payloads[${i}]`;
+    if (!isObj(p)) throw new ProjectError(at, `must be an object, got ${describe(p)}`);
+    return {
+      name: str(p.name, `${at}.name`),
+      body: str(p.body, `${at}.body`),
+      mass: num(p.mass, `${at}.mass`, 1e-6, 1e4, 'kg'),
+      offset: vec3(p.offset, `${at}.offset`),
+    };
+  });
+  if (!isObj(v.settings)) throw new ProjectError('settings', `must be an object, got ${describe(v.settings)}`);
+  const settings: ProjectSettings = {
+    frameRate: num(v.settings.frameRate, 'settings.frameRate', 10, 240, 'frames/s'),
+    friction: num(v.settings.friction, 'settings.friction', 0, 2, ''),
+  };
+  return { format: PROJECT_FORMAT, version: PROJECT_VERSION, scenario, keyPoses, payloads, settings };
+}
+
+/** The project as file text (pretty JSON, stable field order). */
+export function serialiseProject(p: Project): string {
+  return `${JSON.stringify(p, null, 2)}\n`;
+}
+
+/** Parses and validates file text; a JSON syntax error becomes a `ProjectError` too. */
+export function parseProject(text: string, knownScenarios?: readonly string[]): Project {
+  let json: unknown;
+  try {
+    json = JSON.parse(text);
+  } catch (e) {
+    throw new ProjectError('', `is not valid JSON (${e instanceof Error ? e.message : String(e)})`);
+  }
+  return validateProject(json, knownScenarios);
+}

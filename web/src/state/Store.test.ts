@@ -1,0 +1,182 @@
+import { describe, expect, it } from 'vitest';
+import {
+  addKeyPose, canDelete, canMove, type Command, deleteKeyPose, duplicateKeyPose, moveKeyPose, replaceProject,
+  setDuration, setScenario, toggleContact,
+} from './commands';
+import { isContactActive, newProject, parseProject, type Project, ProjectError, serialiseProject, validateProject } from './Project';
+import { SCENARIO_IDS } from './scenarios';
+import { Store } from './Store';
+
+/** A project with three distinguishable key poses k1, k2, k3. */
+function sample(): Project {
+  const p = newProject('flat');
+  return {
+    ...p,
+    keyPoses: [
+      { id: 'k1', q: [0, 0, 0.9], contacts: [{ limb: 'left_foot', active: true }, { limb: 'right_foot', active: true }], duration: 1 },
+      { id: 'k2', q: [0.3, 0, 0.9], contacts: [{ limb: 'left_foot', active: true, position: [0.3, 0.1, 0] }], duration: 0.5 },
+      { id: 'k3', q: [0.6, 0, 0.9], contacts: [{ limb: 'right_foot', active: true }], duration: 2 },
+    ],
+    payloads: [{ name: 'suitcase', body: 'right_hand', mass: 8, offset: [0, 0, -0.2] }],
+  };
+}
+
+const ids = (s: Store) => s.project.keyPoses.map((k) => k.id);
+
+/** Runs `make(project)` on a store, checks it changed, undo restores exactly, redo re-applies exactly. */
+function roundTrip(make: (p: Project) => Command) {
+  const s = new Store(sample());
+  const before = structuredClone(s.project);
+  s.run(make(s.project));
+  const after = structuredClone(s.project);
+  expect(after).not.toEqual(before);
+  expect(s.undo()).toBe(true);
+  expect(s.project).toEqual(before);
+  expect(s.redo()).toBe(true);
+  expect(s.project).toEqual(after);
+  expect(s.undo()).toBe(true);
+  expect(s.project).toEqual(before);
+  return { s, after };
+}
+
+describe('commands undo and redo', () => {
+  it('add key pose after the selection', () => {
+    const { after } = roundTrip((p) => addKeyPose(p, 'k1'));
+    expect(after.keyPoses.map((k) => k.id)).toEqual(['k1', 'k4', 'k2', 'k3']);
+    expect(after.keyPoses[1].q).toEqual([0, 0, 0.9]);
+    expect(isContactActive(after.keyPoses[1], 'left_foot')).toBe(true);
+  });
+  it('add key pose at the end', () => {
+    const { after } = roundTrip((p) => addKeyPose(p));
+    expect(after.keyPoses.map((k) => k.id)).toEqual(['k1', 'k2', 'k3', 'k4']);
+  });
+  it('duplicate copies everything but the id', () => {
+    const { after } = roundTrip((p) => duplicateKeyPose(p, 'k2'));
+    expect(after.keyPoses.map((k) => k.id)).toEqual(['k1', 'k2', 'k4', 'k3']);
+    expect({ ...after.keyPoses[2], id: 'k2' }).toEqual(after.keyPoses[1]);
+    expect(after.keyPoses[2].contacts[0].position).not.toBe(after.keyPoses[1].contacts[0].position);
+  });
+  it('delete and undo puts the pose back in place', () => {
+    const { after } = roundTrip((p) => deleteKeyPose(p, 'k2'));
+    expect(after.keyPoses.map((k) => k.id)).toEqual(['k1', 'k3']);
+  });
+  it('move up and down', () => {
+    expect(roundTrip((p) => moveKeyPose(p, 'k2', -1)).after.keyPoses.map((k) => k.id)).toEqual(['k2', 'k1', 'k3']);
+    expect(roundTrip((p) => moveKeyPose(p, 'k2', 1)).after.keyPoses.map((k) => k.id)).toEqual(['k1', 'k3', 'k2']);
+  });
+  it('set duration', () => {
+    expect(roundTrip((p) => setDuration(p, 'k1', 0.75)).after.keyPoses[0].duration).toBe(0.75);
+    expect(() => setDuration(sample(), 'k1', 0)).toThrow(/duration/);
+  });
+  it('toggle contact on, off, and a limb without an entry', () => {
+    expect(isContactActive(roundTrip((p) => toggleContact(p, 'k1', 'left_foot')).after.keyPoses[0], 'left_foot')).toBe(false);
+    const on = roundTrip((p) => toggleContact(p, 'k1', 'left_hand')).after.keyPoses[0];
+    expect(isContactActive(on, 'left_hand')).toBe(true);
+    // the target position survives a release
+    const rel = roundTrip((p) => toggleContact(p, 'k2', 'left_foot')).after.keyPoses[1];
+    expect(rel.contacts[0]).toEqual({ limb: 'left_foot', active: false, position: [0.3, 0.1, 0] });
+  });
+  it('set scenario', () => {
+    expect(roundTrip((p) => setScenario(p, 'truck')).after.scenario).toBe('truck');
+  });
+  it('replace project (open a file)', () => {
+    expect(roundTrip((p) => replaceProject(p, newProject('dodge'), 'Open x')).after.scenario).toBe('dodge');
+  });
+  it('guards: last pose cannot be deleted, ends cannot move out', () => {
+    const one = newProject('flat');
+    expect(canDelete(one)).toBe(false);
+    expect(() => deleteKeyPose(one, 'k1')).toThrow(/at least one/);
+    expect(canMove(sample(), 'k1', -1)).toBe(false);
+    expect(canMove(sample(), 'k3', 1)).toBe(false);
+    expect(() => moveKeyPose(sample(), 'k3', 1)).toThrow();
+  });
+});
+
+describe('store', () => {
+  it('a new command clears redo; selection follows commands', () => {
+    const s = new Store(sample());
+    s.select('k2');
+    s.run(duplicateKeyPose(s.project, 'k2'));
+    expect(s.selectedId).toBe('k4');
+    s.undo();
+    expect(s.selectedId).toBe('k2');
+    expect(s.canRedo).toBe(true);
+    s.run(deleteKeyPose(s.project, 'k3'));
+    expect(s.canRedo).toBe(false);
+    expect(s.redo()).toBe(false);
+    expect(ids(s)).toEqual(['k1', 'k2']);
+  });
+  it('notifies listeners with the change kind', () => {
+    const s = new Store(sample());
+    const kinds: string[] = [];
+    const off = s.subscribe((_, c) => kinds.push(`${c.kind}:${c.projectChanged}`));
+    s.run(setScenario(s.project, 'truck'));
+    s.undo();
+    s.redo();
+    s.select('k3');
+    s.load(newProject('flat'));
+    off();
+    s.select('k1');
+    expect(kinds).toEqual(['do:true', 'undo:true', 'redo:true', 'select:false', 'load:true']);
+    expect(s.canUndo).toBe(false);
+  });
+  it('keeps at most `limit` undo steps', () => {
+    const s = new Store(sample(), 2);
+    for (const d of [1.1, 1.2, 1.3]) s.run(setDuration(s.project, 'k1', d));
+    expect(s.undo()).toBe(true);
+    expect(s.undo()).toBe(true);
+    expect(s.undo()).toBe(false);
+    expect(s.project.keyPoses[0].duration).toBe(1.1);
+  });
+  it('does not mutate old projects', () => {
+    const s = new Store(sample());
+    const p0 = s.project;
+    const frozen = structuredClone(p0);
+    s.run(toggleContact(p0, 'k1', 'right_hand'));
+    s.run(moveKeyPose(s.project, 'k1', 1));
+    expect(p0).toEqual(frozen);
+  });
+});
+
+describe('project file', () => {
+  it('round-trips through text', () => {
+    const p = sample();
+    expect(parseProject(serialiseProject(p), SCENARIO_IDS)).toEqual(p);
+  });
+  it('drops unknown fields', () => {
+    const v = { ...JSON.parse(serialiseProject(sample())), extra: 1 };
+    expect('extra' in validateProject(v)).toBe(false);
+  });
+  const broken: [string, (j: any) => void, RegExp][] = [
+    ['format', (j) => { j.format = 'x'; }, /^format must be "poise-project"/],
+    ['version', (j) => { j.version = 2; }, /^version must be 1/],
+    ['scenario', (j) => { j.scenario = 'moon'; }, /^scenario must be one of/],
+    ['keyPoses', (j) => { j.keyPoses = []; }, /^keyPoses must hold at least one/],
+    ['duration', (j) => { j.keyPoses[1].duration = -1; }, /^keyPoses\[1\]\.duration must be between/],
+    ['duration type', (j) => { j.keyPoses[2].duration = '2'; }, /^keyPoses\[2\]\.duration must be a number \(s\)/],
+    ['q length', (j) => { j.keyPoses[1].q = [1]; }, /^keyPoses\[1\]\.q has 1 values/],
+    ['q value', (j) => { j.keyPoses[0].q[2] = null; }, /^keyPoses\[0\]\.q\[2\] must be a number/],
+    ['duplicate id', (j) => { j.keyPoses[2].id = 'k1'; }, /^keyPoses\[2\]\.id "k1" is used twice/],
+    ['limb', (j) => { j.keyPoses[0].contacts[0].limb = 'tail'; }, /^keyPoses\[0\]\.contacts\[0\]\.limb must be one of/],
+    ['limb twice', (j) => { j.keyPoses[0].contacts[1].limb = 'left_foot'; }, /^keyPoses\[0\]\.contacts\[1\]\.limb left_foot appears twice/],
+    ['active', (j) => { j.keyPoses[0].contacts[0].active = 1; }, /^keyPoses\[0\]\.contacts\[0\]\.active must be true or false/],
+    ['position', (j) => { j.keyPoses[1].contacts[0].position = [0, 1]; }, /^keyPoses\[1\]\.contacts\[0\]\.position must be \[x, y, z\]/],
+    ['payload mass', (j) => { j.payloads[0].mass = 0; }, /^payloads\[0\]\.mass must be between/],
+    ['settings', (j) => { delete j.settings; }, /^settings must be an object/],
+    ['frame rate', (j) => { j.settings.frameRate = 1000; }, /^settings\.frameRate must be between 10 and 240/],
+    ['friction', (j) => { j.settings.friction = 'high'; }, /^settings\.friction must be a number/],
+  ];
+  for (const [what, breakIt, message] of broken) {
+    it(`names the field when ${what} is wrong`, () => {
+      const j = JSON.parse(serialiseProject(sample()));
+      breakIt(j);
+      let err: unknown;
+      try { validateProject(j, SCENARIO_IDS); } catch (e) { err = e; }
+      expect(err).toBeInstanceOf(ProjectError);
+      expect((err as Error).message).toMatch(message);
+    });
+  }
+  it('reports bad JSON', () => {
+    expect(() => parseProject('{"format": ')).toThrow(/not valid JSON/);
+  });
+});

@@ -1,0 +1,166 @@
+/**
+ * Edits of a project, each a command with `do` and `undo`. Both are pure: they take a project and
+ * return a new one (the input is not changed). Key poses are addressed by id, so a command stays
+ * correct whatever the selection is when it is undone.
+ */
+import {
+  freshKeyPoseId, type KeyContact, type KeyPose, type Limb, LIMB_NAME, type Project, standingContacts,
+} from './Project';
+
+export interface Command {
+  /** What the edit does, for the undo/redo tooltips ("Delete key pose 2"). */
+  readonly label: string;
+  do(p: Project): Project;
+  undo(p: Project): Project;
+  /** The key pose to select after `do` (undefined: keep the selection). */
+  readonly selectAfterDo?: string;
+  /** The key pose to select after `undo`. */
+  readonly selectAfterUndo?: string;
+}
+
+function indexOf(p: Project, id: string): number {
+  const i = p.keyPoses.findIndex((k) => k.id === id);
+  if (i < 0) throw new Error(`no key pose "${id}" in the project`);
+  return i;
+}
+
+function withKeyPoses(p: Project, keyPoses: KeyPose[]): Project {
+  return { ...p, keyPoses };
+}
+
+function insertAt<T>(a: readonly T[], i: number, v: T): T[] {
+  return [...a.slice(0, i), v, ...a.slice(i)];
+}
+
+function copyPose(k: KeyPose, id: string): KeyPose {
+  return {
+    id, q: [...k.q], duration: k.duration,
+    contacts: k.contacts.map((c) => ({ ...c, ...(c.position ? { position: [...c.position] as [number, number, number] } : {}) })),
+  };
+}
+
+/**
+ * Adds a key pose after `afterId` (or at the end). It starts from the configuration of the pose
+ * it follows (the user then edits it), standing on both feet, with that pose's segment duration.
+ */
+export function addKeyPose(p: Project, afterId?: string): Command {
+  const id = freshKeyPoseId(p);
+  const at = afterId === undefined ? p.keyPoses.length : indexOf(p, afterId) + 1;
+  const prev = p.keyPoses[at - 1];
+  const pose: KeyPose = { id, q: prev ? [...prev.q] : [], contacts: standingContacts(), duration: prev?.duration ?? 1 };
+  return {
+    label: `Add key pose ${at + 1}`,
+    selectAfterDo: id,
+    selectAfterUndo: prev?.id,
+    do: (s) => withKeyPoses(s, insertAt(s.keyPoses, afterId === undefined ? s.keyPoses.length : indexOf(s, afterId) + 1, pose)),
+    undo: (s) => withKeyPoses(s, s.keyPoses.filter((k) => k.id !== id)),
+  };
+}
+
+/** Inserts an exact copy of key pose `id` (new id) right after it. */
+export function duplicateKeyPose(p: Project, id: string): Command {
+  const i = indexOf(p, id);
+  const copy = copyPose(p.keyPoses[i], freshKeyPoseId(p));
+  return {
+    label: `Duplicate key pose ${i + 1}`,
+    selectAfterDo: copy.id,
+    selectAfterUndo: id,
+    do: (s) => withKeyPoses(s, insertAt(s.keyPoses, indexOf(s, id) + 1, copy)),
+    undo: (s) => withKeyPoses(s, s.keyPoses.filter((k) => k.id !== copy.id)),
+  };
+}
+
+/** Deletes key pose `id`. The last remaining key pose cannot be deleted (`canDelete`). */
+export function deleteKeyPose(p: Project, id: string): Command {
+  const i = indexOf(p, id);
+  if (p.keyPoses.length <= 1) throw new Error('a project keeps at least one key pose');
+  const removed = p.keyPoses[i];
+  const neighbour = p.keyPoses[i + 1] ?? p.keyPoses[i - 1];
+  return {
+    label: `Delete key pose ${i + 1}`,
+    selectAfterDo: neighbour.id,
+    selectAfterUndo: id,
+    do: (s) => withKeyPoses(s, s.keyPoses.filter((k) => k.id !== id)),
+    undo: (s) => withKeyPoses(s, insertAt(s.keyPoses, i, removed)),
+  };
+}
+
+export const canDelete = (p: Project): boolean => p.keyPoses.length > 1;
+export const canMove = (p: Project, id: string, delta: -1 | 1): boolean => {
+  const i = p.keyPoses.findIndex((k) => k.id === id);
+  return i >= 0 && i + delta >= 0 && i + delta < p.keyPoses.length;
+};
+
+/** Moves key pose `id` one place earlier (−1) or later (+1). */
+export function moveKeyPose(p: Project, id: string, delta: -1 | 1): Command {
+  const i = indexOf(p, id);
+  if (!canMove(p, id, delta)) throw new Error(`key pose ${i + 1} cannot move ${delta < 0 ? 'up' : 'down'}`);
+  const swap = (s: Project, d: number): Project => {
+    const j = indexOf(s, id);
+    const a = [...s.keyPoses];
+    [a[j], a[j + d]] = [a[j + d], a[j]];
+    return withKeyPoses(s, a);
+  };
+  return {
+    label: `Move key pose ${i + 1} ${delta < 0 ? 'up' : 'down'}`,
+    selectAfterDo: id,
+    selectAfterUndo: id,
+    do: (s) => swap(s, delta),
+    undo: (s) => swap(s, -delta),
+  };
+}
+
+function mapPose(s: Project, id: string, f: (k: KeyPose) => KeyPose): Project {
+  return withKeyPoses(s, s.keyPoses.map((k) => (k.id === id ? f(k) : k)));
+}
+
+/** Sets the segment duration (s) of key pose `id`. */
+export function setDuration(p: Project, id: string, seconds: number): Command {
+  const i = indexOf(p, id);
+  if (!(Number.isFinite(seconds) && seconds >= 1e-3 && seconds <= 3600)) {
+    throw new Error(`a segment duration must be between 0.001 and 3600 s, got ${seconds}`);
+  }
+  const before = p.keyPoses[i].duration;
+  return {
+    label: `Set duration of key pose ${i + 1} to ${seconds} s`,
+    do: (s) => mapPose(s, id, (k) => ({ ...k, duration: seconds })),
+    undo: (s) => mapPose(s, id, (k) => ({ ...k, duration: before })),
+  };
+}
+
+/** Switches a limb's contact on or off in key pose `id` (keeping any target position). */
+export function toggleContact(p: Project, id: string, limb: Limb): Command {
+  const i = indexOf(p, id);
+  const before = p.keyPoses[i].contacts;
+  const old = before.find((c) => c.limb === limb);
+  const after: KeyContact[] = old
+    ? before.map((c) => (c.limb === limb ? { ...c, active: !c.active } : c))
+    : [...before, { limb, active: true }];
+  const on = !(old?.active ?? false);
+  return {
+    label: `${on ? 'Add' : 'Release'} ${LIMB_NAME[limb]} contact in key pose ${i + 1}`,
+    do: (s) => mapPose(s, id, (k) => ({ ...k, contacts: after })),
+    undo: (s) => mapPose(s, id, (k) => ({ ...k, contacts: before })),
+  };
+}
+
+/** Changes the scenario. */
+export function setScenario(p: Project, scenario: string): Command {
+  const before = p.scenario;
+  return {
+    label: `Change scenario to ${scenario}`,
+    do: (s) => ({ ...s, scenario }),
+    undo: (s) => ({ ...s, scenario: before }),
+  };
+}
+
+/** Replaces the whole project (opening a file): undo brings the previous project back. */
+export function replaceProject(p: Project, next: Project, label: string): Command {
+  return {
+    label,
+    selectAfterDo: next.keyPoses[0]?.id,
+    selectAfterUndo: p.keyPoses[0]?.id,
+    do: () => next,
+    undo: () => p,
+  };
+}
