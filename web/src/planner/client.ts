@@ -2,7 +2,8 @@
  * The page's handle on the planner worker: a promise per request, and a restart when the worker
  * dies (a wasm trap kills it) so the app keeps running.
  */
-import type { PlannerInfo, Reply, Request } from './protocol';
+import type { Project } from '../state/Project';
+import type { PlannerInfo, PlanResult, Reply, Request } from './protocol';
 
 type Pending = { resolve: (v: unknown) => void; reject: (e: Error) => void };
 type RequestBody = Request extends infer R ? (R extends { id: number } ? Omit<R, 'id'> : never) : never;
@@ -50,6 +51,21 @@ export class PlannerClient {
   /** Loads the wasm module (if not yet loaded) and reports which build runs. */
   hello(): Promise<PlannerInfo> {
     return this.call<PlannerInfo>({ kind: 'hello' });
+  }
+
+  /** Plans a motion through the project's key poses (only when `PlannerInfo.requests` has `plan`). */
+  plan(project: Project): Promise<PlanResult> {
+    return this.call<PlanResult>({ kind: 'plan', project });
+  }
+
+  /**
+   * Stops whatever the worker computes: a wasm computation cannot be interrupted, so the worker
+   * is terminated and a new one started. Pending requests reject with "cancelled".
+   */
+  cancel() {
+    this.failAll('cancelled');
+    this.worker.terminate();
+    this.worker = this.spawn();
   }
 
   dispose() {

@@ -4,7 +4,10 @@
  * runs on the main thread. The threaded build is chosen when the worker is cross-origin isolated
  * (SharedArrayBuffer available); otherwise, or if it fails to start, the single-threaded one.
  */
-import type { PlannerInfo, Reply, Request } from './protocol';
+import type { PlannerInfo, Reply, Request, RequestKind } from './protocol';
+
+/** The request kinds `handle` answers; reported in `PlannerInfo.requests`. */
+const HANDLED: RequestKind[] = ['hello'];
 
 interface WasmModule {
   version(): string;
@@ -46,6 +49,7 @@ async function load(): Promise<{ wasm: WasmModule; info: PlannerInfo }> {
     threads: wasm.threadCount(),
     version: wasm.version(),
     isolated: self.crossOriginIsolated === true,
+    requests: HANDLED,
     ...(fallbackReason ? { fallbackReason } : {}),
   };
   return { wasm, info };
@@ -57,6 +61,8 @@ async function handle(req: Request): Promise<unknown> {
   switch (req.kind) {
     case 'hello':
       return info;
+    default:
+      throw new Error(`this planner build does not answer "${req.kind}" requests`);
   }
 }
 

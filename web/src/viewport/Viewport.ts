@@ -112,6 +112,21 @@ export class Viewport {
     return { x: rect.left + minX, y: rect.top + minY, width: maxX - minX, height: maxY - minY };
   }
 
+  /**
+   * Aims the orbit camera at a sphere given in planner coordinates (centre and radius in m) so it
+   * fills the view, keeping the direction the camera looks from.
+   */
+  frameSphere(x: number, y: number, z: number, radius: number) {
+    const target = new THREE.Vector3(x, z, -y); // see frames.ts
+    const dir = this.camera.position.clone().sub(this.controls.target).normalize();
+    const halfFov = THREE.MathUtils.degToRad(this.camera.fov) / 2;
+    const fit = Math.min(halfFov, Math.atan(Math.tan(halfFov) * this.camera.aspect));
+    this.controls.target.copy(target);
+    this.camera.position.copy(target).addScaledVector(dir, radius / Math.sin(fit));
+    this.controls.update();
+    this.requestRender();
+  }
+
   requestRender() {
     if (this.frameRequested) return;
     this.frameRequested = true;

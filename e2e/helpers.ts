@@ -1,0 +1,45 @@
+/** Shared helpers of the e2e tests: pixel comparison of screenshots, the test motion loader. */
+import type { Page } from '@playwright/test';
+import { PNG } from 'pngjs';
+import { loadTestMotion } from './testMotion';
+
+/** Fraction of pixels (in `box`, CSS px) whose RGB differs by more than `threshold` (sum of channels). */
+export function changedFraction(a: Buffer, b: Buffer, box: Box, threshold = 30) {
+  const { changed, total } = changedPixels(a, b, box, threshold);
+  return changed / total;
+}
+
+type Box = { x: number; y: number; width: number; height: number };
+
+/** Pixels (in `box`, CSS px) whose RGB differs by more than `threshold`, and how many were compared. */
+export function changedPixels(a: Buffer, b: Buffer, box: Box, threshold = 30) {
+  const A = PNG.sync.read(a), B = PNG.sync.read(b);
+  const scale = A.width / 1280;
+  let changed = 0, total = 0;
+  for (let y = Math.floor(box.y * scale); y < Math.min(A.height, (box.y + box.height) * scale); y++) {
+    for (let x = Math.floor(box.x * scale); x < Math.min(A.width, (box.x + box.width) * scale); x++) {
+      const i = (y * A.width + x) * 4;
+      const d = Math.abs(A.data[i] - B.data[i]) + Math.abs(A.data[i + 1] - B.data[i + 1]) + Math.abs(A.data[i + 2] - B.data[i + 2]);
+      total++;
+      if (d > threshold) changed++;
+    }
+  }
+  return { changed, total };
+}
+
+/** Opens the app and waits for the planner and the autosave check. */
+export async function openApp(page: Page, url = '/') {
+  await page.goto(url);
+  await page.getByRole('status', { name: 'Planner status' }).and(page.locator('[data-state="ready"]')).waitFor();
+  await page.evaluate(() => (window as any).poise.restored);
+}
+
+/** Loads the test motion into the player (see testMotion.ts). */
+export async function loadMotion(page: Page, ghosts = false) {
+  return page.evaluate(loadTestMotion, { ghosts });
+}
+
+/** Waits two animation frames so the viewport has rendered what was set. */
+export async function settle(page: Page) {
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+}

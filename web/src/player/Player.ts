@@ -1,0 +1,230 @@
+/**
+ * The motion player: draws a planned motion's character as capsules in the viewport's `world`
+ * group (planner coordinates), its overlays, and up to three ghost motions (phase snapshots) as
+ * translucent characters at the same clock time. Plays at display rate; the shown frame is the
+ * clock's floor frame (no interpolation).
+ */
+import { BalanceResidual } from '../overlays/BalanceResidual';
+import { CentreOfMass } from '../overlays/CentreOfMass';
+import { ContactForces } from '../overlays/ContactForces';
+import { ContactPoints } from '../overlays/ContactPoints';
+import { FrictionCones } from '../overlays/FrictionCones';
+import { GravityWrench } from '../overlays/GravityWrench';
+import type { Overlay, OverlayId } from '../overlays/Overlay';
+import { PenetrationHighlight } from '../overlays/PenetrationHighlight';
+import { SupportPolygon } from '../overlays/SupportPolygon';
+import type { CharacterInfo, Motion } from '../planner/motion';
+import type { Viewport } from '../viewport/Viewport';
+import { CapsuleCharacter } from './CapsuleCharacter';
+import { checkMotion } from './checkMotion';
+import { PlaybackClock } from './PlaybackClock';
+
+/** A phase snapshot shown as a ghost. */
+export interface Ghost {
+  /** "initial", "collision-free", "final". */
+  label: string;
+  motion: Motion;
+}
+
+/** Ghost colours by order. */
+const GHOST_COLOURS = [0x8e7cc3, 0x3fa796, 0x9aa3ad];
+export const MAX_GHOSTS = 3;
+
+/** Which overlays are on when the app starts. */
+export const DEFAULT_OVERLAYS: Record<OverlayId, boolean> = {
+  contacts: true, forces: true, cones: false, com: true, support: true, gravity: false, residual: true,
+  penetration: true, ghosts: false,
+};
+
+export class Player {
+  readonly clock = new PlaybackClock();
+  private main: CapsuleCharacter | null = null;
+  private ghosts: { ghost: Ghost; view: CapsuleCharacter }[] = [];
+  private motion_: Motion | null = null;
+  private character_: CharacterInfo | null = null;
+  private readonly overlays: Overlay[];
+  private readonly penetration = new PenetrationHighlight();
+  private readonly visible: Record<OverlayId, boolean> = { ...DEFAULT_OVERLAYS };
+  private raf = 0;
+  private lastTick = 0;
+  private shownFrame = -1;
+  private readonly listeners = new Set<() => void>();
+
+  constructor(private readonly viewport: Viewport) {
+    this.overlays = [
+      new SupportPolygon(), new ContactPoints(), new ContactForces(), new FrictionCones(), new CentreOfMass(),
+      new GravityWrench(), new BalanceResidual(), this.penetration,
+    ];
+    for (const o of this.overlays) {
+      o.setVisible(this.visible[o.id]);
+      viewport.world.add(o.object);
+    }
+    this.clock.subscribe(() => this.onClock());
+  }
+
+  get motion(): Motion | null { return this.motion_; }
+  get character(): CharacterInfo | null { return this.character_; }
+  /** The frame on screen (−1 before a motion is loaded). */
+  get frame(): number { return this.shownFrame; }
+  get ghostLabels(): string[] { return this.ghosts.map((g) => g.ghost.label); }
+
+  /** Loads a motion of a character (checked against the contract first) and shows its first frame. */
+  load(motion: Motion, character: CharacterInfo) {
+    checkMotion(motion, character);
+    this.clearCharacter();
+    this.motion_ = motion;
+    this.character_ = character;
+    this.main = new CapsuleCharacter(character);
+    this.viewport.world.add(this.main.object);
+    this.penetration.setTarget(this.main);
+    for (const o of this.overlays) o.setMotion(motion, character);
+    if (this.viewport.character) this.viewport.character.visible = false; // the glTF figure gives way
+    this.focus();
+    this.shownFrame = -1;
+    this.clock.setTimes(motion.t);
+    this.emit();
+  }
+
+  /** Replaces the ghosts (at most three, same character as the main motion). */
+  setGhosts(ghosts: Ghost[]) {
+    if (!this.character_) throw new Error('load a motion before its ghosts');
+    if (ghosts.length > MAX_GHOSTS) throw new Error(`at most ${MAX_GHOSTS} ghosts, got ${ghosts.length}`);
+    for (const g of ghosts) checkMotion(g.motion, this.character_);
+    this.clearGhosts();
+    this.ghosts = ghosts.map((ghost, i) => {
+      const view = new CapsuleCharacter(this.character_!, { color: GHOST_COLOURS[i], opacity: 0.28 });
+      view.object.visible = this.visible.ghosts;
+      this.viewport.world.add(view.object);
+      return { ghost, view };
+    });
+    this.shownFrame = -1;
+    this.onClock();
+  }
+
+  /** Removes the motion, ghosts and overlays' contents; the glTF figure shows again. */
+  clear() {
+    this.stopLoop();
+    this.clearCharacter();
+    for (const o of this.overlays) o.setMotion(null, null);
+    this.motion_ = this.character_ = null;
+    this.clock.setTimes(new Float64Array(0));
+    if (this.viewport.character) this.viewport.character.visible = true;
+    this.viewport.requestRender();
+    this.emit();
+  }
+
+  isOverlayVisible(id: OverlayId): boolean { return this.visible[id]; }
+
+  setOverlayVisible(id: OverlayId, v: boolean) {
+    this.visible[id] = v;
+    for (const o of this.overlays) if (o.id === id) o.setVisible(v);
+    if (id === 'ghosts') for (const g of this.ghosts) g.view.object.visible = v;
+    this.viewport.requestRender();
+  }
+
+  /** Whether the penetration highlight tints the character in the shown frame. */
+  get tinted(): boolean { return this.main?.isTinted ?? false; }
+
+  /** Called after load/clear (for the UI). */
+  subscribe(l: () => void): () => void {
+    this.listeners.add(l);
+    return () => this.listeners.delete(l);
+  }
+
+  private emit() {
+    for (const l of this.listeners) l();
+  }
+
+  private onClock() {
+    const m = this.motion_;
+    if (m && this.main) {
+      const f = this.clock.frame;
+      if (f !== this.shownFrame) {
+        this.shownFrame = f;
+        this.main.showFrame(m, f);
+        for (const o of this.overlays) o.update(f);
+        const t = this.clock.time;
+        for (const { ghost, view } of this.ghosts) view.showFrame(ghost.motion, floorFrame(ghost.motion.t, t));
+        this.viewport.requestRender();
+      }
+    }
+    if (this.clock.playing) this.startLoop();
+    else this.stopLoop();
+  }
+
+  private startLoop() {
+    if (this.raf) return;
+    this.lastTick = performance.now();
+    const tick = (now: number) => {
+      this.raf = 0;
+      const dt = Math.min(0.1, Math.max(0, (now - this.lastTick) / 1000)); // a hidden tab does not jump
+      this.lastTick = now;
+      if (this.clock.playing) {
+        this.raf = requestAnimationFrame(tick);
+        this.clock.advance(dt);
+      }
+    };
+    this.raf = requestAnimationFrame(tick);
+  }
+
+  private stopLoop() {
+    if (this.raf) cancelAnimationFrame(this.raf);
+    this.raf = 0;
+  }
+
+  /** Frames the camera on the motion: the box of its body positions, centred, whole in view. */
+  private focus() {
+    const m = this.motion_;
+    if (!m) return;
+    const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+    for (let i = 0; i < m.bodyPoses.length; i += 7) {
+      for (let k = 0; k < 3; k++) {
+        lo[k] = Math.min(lo[k], m.bodyPoses[i + k]);
+        hi[k] = Math.max(hi[k], m.bodyPoses[i + k]);
+      }
+    }
+    lo[2] = Math.min(lo[2], 0); // keep the ground in view
+    const radius = 0.5 * Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) + 0.35; // capsules stick out of the joints
+    this.viewport.frameSphere((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2, radius);
+  }
+
+  private clearGhosts() {
+    for (const g of this.ghosts) {
+      this.viewport.world.remove(g.view.object);
+      g.view.dispose();
+    }
+    this.ghosts = [];
+  }
+
+  private clearCharacter() {
+    this.clearGhosts();
+    if (this.main) {
+      this.viewport.world.remove(this.main.object);
+      this.main.dispose();
+      this.main = null;
+    }
+    this.penetration.setTarget(null);
+  }
+
+  dispose() {
+    this.stopLoop();
+    this.clearCharacter();
+    for (const o of this.overlays) {
+      this.viewport.world.remove(o.object);
+      o.dispose();
+    }
+  }
+}
+
+/** The last index with times[i] ≤ t (clamped), for a ghost's own frame times. */
+export function floorFrame(times: Float64Array, t: number): number {
+  let lo = 0, hi = times.length - 1;
+  if (hi < 0) return 0;
+  if (t >= times[hi]) return hi;
+  while (lo < hi) {
+    const mid = (lo + hi + 1) >> 1;
+    if (times[mid] <= t + 1e-9) lo = mid;
+    else hi = mid - 1;
+  }
+  return lo;
+}
