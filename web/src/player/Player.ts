@@ -4,6 +4,7 @@
  * translucent characters at the same clock time. Plays at display rate; the shown frame is the
  * clock's floor frame (no interpolation).
  */
+import * as THREE from 'three';
 import { BalanceResidual } from '../overlays/BalanceResidual';
 import { CentreOfMass } from '../overlays/CentreOfMass';
 import { ContactForces } from '../overlays/ContactForces';
@@ -172,20 +173,28 @@ export class Player {
     this.raf = 0;
   }
 
-  /** Frames the camera on the motion: the box of its body positions, centred, whole in view. */
+  /** Frames the camera on the motion: the box swept by its capsules (sampled frames), whole in view. */
   private focus() {
-    const m = this.motion_;
-    if (!m) return;
-    const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
-    for (let i = 0; i < m.bodyPoses.length; i += 7) {
-      for (let k = 0; k < 3; k++) {
-        lo[k] = Math.min(lo[k], m.bodyPoses[i + k]);
-        hi[k] = Math.max(hi[k], m.bodyPoses[i + k]);
+    const m = this.motion_, c = this.character_;
+    if (!m || !c) return;
+    const box = new THREE.Box3(new THREE.Vector3(0, 0, 0), new THREE.Vector3(0, 0, 0)); // keep the origin's ground in view
+    const q = new THREE.Quaternion(), p = new THREE.Vector3(), v = new THREE.Vector3();
+    const step = Math.max(1, Math.floor(m.frames / 24));
+    for (let f = 0; f < m.frames; f += step) {
+      for (const k of c.capsules) {
+        const o = (f * c.nv + k.body) * 7;
+        p.set(m.bodyPoses[o], m.bodyPoses[o + 1], m.bodyPoses[o + 2]);
+        q.set(m.bodyPoses[o + 3], m.bodyPoses[o + 4], m.bodyPoses[o + 5], m.bodyPoses[o + 6]);
+        for (const e of [k.a, k.b]) {
+          v.set(e[0], e[1], e[2]).applyQuaternion(q).add(p);
+          box.expandByPoint(v.clone().addScalar(k.radius));
+          box.expandByPoint(v.addScalar(-k.radius));
+        }
       }
     }
-    lo[2] = Math.min(lo[2], 0); // keep the ground in view
-    const radius = 0.5 * Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) + 0.35; // capsules stick out of the joints
-    this.viewport.frameSphere((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2, radius);
+    const centre = box.getCenter(new THREE.Vector3());
+    const radius = 0.5 * box.getSize(new THREE.Vector3()).length();
+    this.viewport.frameSphere(centre.x, centre.y, centre.z, Math.max(0.5, radius * 0.9));
   }
 
   private clearGhosts() {

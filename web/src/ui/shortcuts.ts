@@ -1,8 +1,8 @@
 /**
  * Keyboard shortcuts of the page: Space play/pause, ←/→ one frame, Home/End first/last frame,
  * Ctrl+Z undo, Ctrl+Shift+Z and Ctrl+Y redo (⌘ on macOS). None act while the user types in a
- * text or number field, a select or a text area; Space and arrows are left to a focused button,
- * checkbox or slider, which use them natively.
+ * text or number field or a text area (a focused select keeps its keys but not Ctrl+Z); Space
+ * and arrows are left to a focused button, checkbox or slider, which use them natively.
  */
 export interface ShortcutActions {
   togglePlay(): void;
@@ -22,11 +22,16 @@ export function isTyping(t: EventTarget | null): boolean {
   return t instanceof HTMLInputElement && !NATIVE_KEYS_INPUTS.has(t.type);
 }
 
+/** Whether `t` edits text, where Ctrl+Z is the field's own undo. */
+export function isTextEntry(t: EventTarget | null): boolean {
+  return isTyping(t) && !(t instanceof HTMLSelectElement);
+}
+
 /** Installs the shortcuts on `target`; returns the remover. */
 export function installShortcuts(target: Document, a: ShortcutActions): () => void {
   const onKey = (e: KeyboardEvent) => {
-    if (e.defaultPrevented || isTyping(e.target) || e.altKey) return;
     const mod = e.ctrlKey || e.metaKey;
+    if (e.defaultPrevented || e.altKey || (mod ? isTextEntry(e.target) : isTyping(e.target))) return;
     const key = e.key.length === 1 ? e.key.toLowerCase() : e.key;
     if (mod && key === 'z') { e.preventDefault(); if (e.shiftKey) a.redo(); else a.undo(); return; }
     if (mod && key === 'y') { e.preventDefault(); a.redo(); return; }
