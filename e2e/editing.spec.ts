@@ -43,6 +43,11 @@ test('key-pose edits undo and redo with buttons and Ctrl+Z / Ctrl+Shift+Z / Ctrl
   expect((await project(page)).keyPoses.map((k: any) => k.id)).toEqual(['k1', 'k2', 'k3']);
   await expect(page.getByRole('button', { name: 'Move key pose up' })).toBeDisabled();
 
+  // Ctrl+Z works with the scenario select focused (it has no undo of its own)
+  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('dodge');
+  await page.getByRole('combobox', { name: 'Scenario' }).press('Control+z');
+  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('flat');
+
   // typing in a field: Ctrl+Z belongs to the field, not the project
   const before = await project(page);
   const field = page.getByRole('spinbutton', { name: 'Duration after key pose 2 (s)' });
@@ -102,7 +107,7 @@ test('save a project, open it again, reload and find it autosaved', async ({ pag
   await expect(page.getByRole('button', { name: 'right hand contact in key pose 2' })).toHaveAttribute('aria-pressed', 'true');
 });
 
-test('a malformed project file shows an alert naming the file and the field; the project is unchanged', async ({ page }) => {
+test('a malformed project file shows an alert naming the file and the field; the project is unchanged', async ({ page }, testInfo) => {
   await openApp(page);
   await page.getByRole('button', { name: 'Add key pose' }).click();
   const before = await project(page);
@@ -113,6 +118,7 @@ test('a malformed project file shows an alert naming the file and the field; the
   await expect(alert).toContainText('keyPoses[0].duration');
   await expect(alert).toContainText('unchanged');
   expect(await project(page)).toEqual(before);
+  await page.screenshot({ path: testInfo.outputPath('malformed-alert.png') });
   await page.getByRole('button', { name: 'Dismiss' }).click();
   await expect(alert).toHaveCount(0);
 
@@ -123,7 +129,7 @@ test('a malformed project file shows an alert naming the file and the field; the
   await expect(page.getByRole('button', { name: 'Undo' })).toBeEnabled(); // history kept too
 });
 
-test('a corrupted newest autosave offers the previous good one', async ({ page }) => {
+test('a corrupted newest autosave offers the previous good one', async ({ page }, testInfo) => {
   await openApp(page);
   await page.getByRole('combobox', { name: 'Scenario' }).selectOption('tunnel');
   await page.evaluate(() => (window as any).poise.flushAutosave());
@@ -138,6 +144,7 @@ test('a corrupted newest autosave offers the previous good one', async ({ page }
   const dialog = page.getByRole('dialog');
   await expect(dialog).toContainText(/Restore autosave from .+\?/);
   await expect(dialog).toContainText('checksum mismatch');
+  await page.screenshot({ path: testInfo.outputPath('restore-dialog.png') });
   await dialog.getByRole('button', { name: 'Restore' }).click();
   await page.evaluate(() => (window as any).poise.restored);
   await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('tunnel');

@@ -122,7 +122,7 @@ async function restoreAutosave() {
   for (const why of r.rejected) console.warn(`rejected ${why}`);
   if (r.project && r.savedAt !== undefined) {
     const restore = r.newest || await askRestore(r.savedAt,
-      `The newest autosave could not be read (${r.rejected[0] ?? 'unknown reason'}); this is the previous good version.`);
+      `The newest autosave could not be read: ${r.rejected[0] ?? 'unknown reason'}. This is the last good version before it.`);
     if (restore) {
       store.load(r.project);
       autosaveLabel.textContent = `Restored autosave of ${new Date(r.savedAt).toLocaleTimeString()}`;
