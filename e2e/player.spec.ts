@@ -47,7 +47,9 @@ test('overlays add pixels when toggled on', async ({ page }, testInfo) => {
     await page.screenshot({ path: testInfo.outputPath(`overlay-${id}.png`) });
     await p.setOverlay(id, false);
   }
-  // checkbox drives the same switch
+  // the checkboxes show the state, and drive the same switch
+  await expect(page.getByRole('checkbox', { name: 'Centre of mass' })).not.toBeChecked();
+  await page.getByRole('checkbox', { name: 'Centre of mass' }).check();
   await page.getByRole('checkbox', { name: 'Centre of mass' }).uncheck();
   await page.getByRole('checkbox', { name: 'Centre of mass' }).check();
   expect(changedPixels(bare, await viewShot(page), view, 20).changed).toBeGreaterThan(150);

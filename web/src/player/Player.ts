@@ -50,6 +50,7 @@ export class Player {
   private lastTick = 0;
   private shownFrame = -1;
   private readonly listeners = new Set<() => void>();
+  private readonly overlayListeners = new Set<(id: OverlayId, visible: boolean) => void>();
 
   constructor(private readonly viewport: Viewport) {
     this.overlays = [
@@ -121,6 +122,13 @@ export class Player {
     for (const o of this.overlays) if (o.id === id) o.setVisible(v);
     if (id === 'ghosts') for (const g of this.ghosts) g.view.object.visible = v;
     this.viewport.requestRender();
+    for (const l of this.overlayListeners) l(id, v);
+  }
+
+  /** Called whenever an overlay is switched on or off (from any caller). */
+  onOverlayChange(l: (id: OverlayId, visible: boolean) => void): () => void {
+    this.overlayListeners.add(l);
+    return () => this.overlayListeners.delete(l);
   }
 
   /** Whether the penetration highlight tints the character in the shown frame. */

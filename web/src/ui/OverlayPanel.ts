@@ -18,10 +18,16 @@ export const OVERLAY_LABELS: { id: OverlayId; label: string; title: string }[] =
 export class OverlayPanel {
   constructor(player: Player) {
     const box = byId<HTMLDivElement>('overlays');
+    const inputs = new Map<OverlayId, HTMLInputElement>();
     for (const o of OVERLAY_LABELS) {
       const input = el('input', { type: 'checkbox', 'data-overlay': o.id, title: o.title, checked: player.isOverlayVisible(o.id) });
       input.onchange = () => player.setOverlayVisible(o.id, input.checked);
+      inputs.set(o.id, input);
       box.append(el('label', { class: 'check', title: o.title }, input, ` ${o.label}`));
     }
+    player.onOverlayChange((id, v) => {
+      const input = inputs.get(id);
+      if (input) input.checked = v;
+    });
   }
 }
