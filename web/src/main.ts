@@ -51,9 +51,10 @@ function showInfo(i: PlannerInfo) {
   Object.assign(status.dataset, { state: 'ready', build: i.build, threads: String(i.threads), version: i.version });
 }
 
-/** A message on the status line that keeps the planner's state (ready/error) as it is. */
+/** A message on the status line (the build info moves to its tooltip); keeps `data-state` as it is. */
 function showNotice(text: string, notice: string) {
-  status.textContent = info ? `${text} · ${describeInfo(info)}` : text;
+  status.textContent = text;
+  status.title = info ? `${text} · ${describeInfo(info)}` : text;
   status.dataset.notice = notice;
 }
 
