@@ -15,6 +15,7 @@
 
 pub mod bench;
 pub mod capsule_scene;
+pub mod point_query;
 pub mod self_collision;
 
 use glam::DVec3;
