@@ -10,6 +10,7 @@ pub mod collision_free;
 pub mod contact_forces;
 pub mod control;
 pub mod full_dof;
+pub mod ik;
 pub mod keyframe_vars;
 pub mod min_jerk;
 pub mod problem;
