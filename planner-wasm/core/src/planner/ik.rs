@@ -12,7 +12,8 @@
 //!   close to the reference pose.
 //!
 //! **Step.** `(JᵀJ + λ (diag(JᵀJ) + ε)) δ = −Jᵀ r` by Cholesky (`Mat::cholesky_solve`); the step
-//! is clamped into the joint bounds and accepted when the cost drops (λ shrinks), otherwise λ
+//! is clamped into the joint bounds (joints at a bound that the gradient pushes outwards are held
+//! for the step: an active set) and accepted when the cost drops (λ shrinks), otherwise λ
 //! grows and the step is retried. Joints outside `free` do not move.
 //!
 //! **Stopping.** Converged when every point goal is within `point_tolerance` (m), every plane goal
@@ -452,7 +453,11 @@ fn solve_once(problem: &IkProblem, q0: &[f64], settings: &IkSettings, budget: us
             let mut m = a.clone();
             let mut step: Vec<f64> = g.iter().map(|v| -v).collect();
             for k in 0..nv {
-                if problem.free[k] {
+                // Active set: a joint at a bound whose steepest-descent direction points out of
+                // the box does not move in this step (otherwise the clamp eats the step).
+                let blocked = (q[k] <= problem.lower[k] && g[k] > 0.0)
+                    || (q[k] >= problem.upper[k] && g[k] < 0.0);
+                if problem.free[k] && !blocked {
                     m[(k, k)] = diag[k] + lambda * (diag[k] + 1e-9);
                 } else {
                     for c in 0..nv {

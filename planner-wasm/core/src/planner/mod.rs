@@ -14,3 +14,4 @@ pub mod ik;
 pub mod keyframe_vars;
 pub mod min_jerk;
 pub mod problem;
+pub mod repair;

@@ -52,9 +52,10 @@ pub struct RepairedPose {
     pub contacts: Vec<ContactTarget>,
 }
 
-/// What repair did to one contact of one pose.
+/// What repair did to one contact of one pose. Distances in metres.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ContactRepair {
+    /// Which limb.
     pub limb: Limb,
     /// True when the contact was detected rather than stated.
     pub detected: bool,
@@ -65,7 +66,10 @@ pub struct ContactRepair {
     /// Distance (m) from the limb's patch centre by forward kinematics to the stated position (or
     /// to the surface when not stated), before repair.
     pub patch_to_target_before_m: f64,
-    /// The largest distance (m) of a contact point from its surface target after repair.
+    /// The largest distance (m) of a contact point from its surface target after repair. For a
+    /// contact that ends inactive: the patch centre's distance to the nearest surface after
+    /// repair (as `patch_to_target_before_m` is for it before; `RepairSettings::search_radius`
+    /// when no surface is that near).
     pub patch_to_target_after_m: f64,
     /// Why the contact was dropped or changed, if it was.
     pub note: Option<String>,
@@ -78,10 +82,16 @@ pub struct PoseRepair {
     pub pose: usize,
     /// Joints whose angle was shifted by a multiple of 2π: (joint name, shift in rad).
     pub unwrapped: Vec<(String, f64)>,
+    /// One entry per limb with an end-effector, in `Limb::ALL` order.
     pub contacts: Vec<ContactRepair>,
     /// Deepest penetration of a non-contact body part into the scene (m), before and after.
     pub penetration_before_m: f64,
     pub penetration_after_m: f64,
     /// Largest change of a joint value by the inverse kinematics (rad or m).
     pub max_joint_change: f64,
+    /// Steps the inverse kinematics took (0 when nothing needed moving).
+    pub ik_iterations: usize,
+    /// What repair could not fix: a contact point left more than the tolerance from its target,
+    /// a body part left inside the scene.
+    pub warnings: Vec<String>,
 }

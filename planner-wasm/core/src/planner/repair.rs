@@ -1,0 +1,718 @@
+//! Input repair of the key poses, before phase 1.
+//!
+//! Real key poses are imperfect (see `shared/notes/itomp-data.md`): stated contacts a few cm off
+//! their surfaces or far from the limb, body parts inside the scene, angles that wrap by 2π
+//! between poses, files without contact information. [`repair`] turns each input pose into a
+//! [`RepairedPose`] and reports every change in a [`PoseRepair`]:
+//!
+//! 1. **Unwrap.** Every revolute joint (the root rotations included) is shifted by the multiple
+//!    of 2π that brings it nearest the previous pose's (unwrapped) value; in the first pose, the
+//!    multiple that brings it into (or nearest) its joint range, when that lowers the violation.
+//! 2. **Contacts.** Per limb with an end-effector: active when stated active, or, when the input
+//!    does not say (`LimbContact::active == None` or the limb is not listed), when a contact point
+//!    of its patch (forward kinematics) is within `detect_distance` of a surface and the patch
+//!    faces it (`detect_min_cos`). The target surface point is the nearest surface point to the
+//!    stated position, or to the patch centre for a detected contact; among faces within
+//!    `face_tolerance` of the nearest, the one whose normal best opposes the patch normal wins,
+//!    and faces buried inside another solid are skipped. A contact whose patch centre is farther
+//!    than `max_contact_move` from its target is dropped (with a note), unless that leaves the
+//!    pose without any contact, in which case the nearest such contact is kept (with a note).
+//! 3. **Patch targets.** The patch is rotated by the smallest rotation that makes its normal
+//!    oppose the surface normal (this keeps its yaw about the normal) and translated so its centre
+//!    is on the target: contact point k goes to `s + R (p_k − c)`, with `p_k`, `c` its forward-
+//!    kinematics points and centre.
+//! 4. **IK.** [`crate::planner::ik`] moves the whole configuration so every contact point meets its
+//!    target (weight `contact_weight`) and pushes every capsule out of the scene (weight
+//!    `penetration_weight`, clearance `penetration_margin`) except those on the end bodies of the
+//!    active limbs, while staying close to the unwrapped input (weight `regularization`). Joint
+//!    bounds are the model limits widened to include the input value (see `IkProblem::new`).
+//! 5. **Report.** Per pose: the unwrap shifts, per limb what was stated, detected, dropped, how far
+//!    the patch was from its target before and after, the worst non-contact penetration before and
+//!    after, the largest joint change, and warnings (a contact the IK could not meet within
+//!    `contact_tolerance` is a warning, not an error).
+//!
+//! Units: metres, radians; world frame z-up. Errors (naming the pose): no poses, a `q` of the wrong
+//! length or with a non-finite entry, a non-finite stated position, a limb listed twice, bad
+//! settings.
+
+use glam::{DQuat, DVec3};
+use serde::{Deserialize, Serialize};
+
+use crate::algorithm::{forward_kinematics, frame_placement};
+use crate::collision::point_query::{nearest_surface_point, surface_candidates, SurfacePoint};
+use crate::collision::{CapsuleSceneQuery, WorldCapsule};
+use crate::data::Data;
+use crate::error::{Error, Result};
+use crate::model::{JointKind, Limb, Model};
+use crate::planner::ik::{solve_ik, IkProblem, IkSettings, PenetrationGoal, PointGoal};
+use crate::planner::problem::{ContactRepair, ContactTarget, KeyPose, PoseRepair, RepairedPose};
+use crate::scene::Scene;
+
+/// Settings of [`repair`]. Distances in metres. Serialised with defaults for missing fields.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RepairSettings {
+    /// Unwrap revolute joints by multiples of 2π (step 1). Default true.
+    pub unwrap: bool,
+    /// A limb whose contact is not stated is in contact when a contact point of its patch is
+    /// within this distance of a surface (or inside it). Default 0.06 m.
+    pub detect_distance: f64,
+    /// ... and when the cosine between its patch normal and the reversed surface normal is at least
+    /// this (0.5 = within 60°). Default 0.5.
+    pub detect_min_cos: f64,
+    /// Radius searched for a surface around a stated position or a patch centre. Default 0.5 m.
+    pub search_radius: f64,
+    /// Faces whose distance is within this of the nearest are compared by orientation.
+    /// Default 0.02 m.
+    pub face_tolerance: f64,
+    /// A contact whose patch centre (forward kinematics) is farther than this from its target is
+    /// dropped (inactive, with a note). Default 0.15 m.
+    pub max_contact_move: f64,
+    /// A contact point farther than this from its target after the IK is a warning. Default 1 mm.
+    pub contact_tolerance: f64,
+    /// Push non-contact capsules out of the scene. Default true.
+    pub push_out: bool,
+    /// Clearance the push-out aims for (m, >= 0). Default 2 mm.
+    pub penetration_margin: f64,
+    /// IK weight of the contact-point rows (per m). Default 100.
+    pub contact_weight: f64,
+    /// IK weight of the penetration rows (per m). Default 1.
+    pub penetration_weight: f64,
+    /// IK weight of the `q − q_input` rows (per rad or m). Default 1e-3.
+    pub regularization: f64,
+    /// Solver settings (its `point_tolerance` is capped at a tenth of `contact_tolerance`).
+    pub ik: IkSettings,
+}
+
+impl Default for RepairSettings {
+    fn default() -> Self {
+        RepairSettings {
+            unwrap: true,
+            detect_distance: 0.06,
+            detect_min_cos: 0.5,
+            search_radius: 0.5,
+            face_tolerance: 0.02,
+            max_contact_move: 0.15,
+            contact_tolerance: 1e-3,
+            push_out: true,
+            penetration_margin: 2e-3,
+            contact_weight: 100.0,
+            penetration_weight: 1.0,
+            regularization: 1e-3,
+            ik: IkSettings {
+                max_iterations: 300,
+                ..IkSettings::default()
+            },
+        }
+    }
+}
+
+impl RepairSettings {
+    fn check(&self) -> Result<()> {
+        let pos = |v: f64| v.is_finite() && v >= 0.0;
+        let ok = pos(self.detect_distance)
+            && self.detect_min_cos.is_finite()
+            && pos(self.search_radius)
+            && pos(self.face_tolerance)
+            && pos(self.max_contact_move)
+            && pos(self.contact_tolerance)
+            && pos(self.penetration_margin)
+            && pos(self.contact_weight)
+            && pos(self.penetration_weight)
+            && pos(self.regularization);
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::new(
+                "repair settings",
+                "",
+                "distances and weights must be finite and >= 0",
+            ))
+        }
+    }
+}
+
+/// Human-readable limb name for notes ("LF", "RF", "LH", "RH").
+pub fn limb_tag(limb: Limb) -> &'static str {
+    match limb {
+        Limb::LeftFoot => "LF",
+        Limb::RightFoot => "RF",
+        Limb::LeftHand => "LH",
+        Limb::RightHand => "RH",
+    }
+}
+
+/// Shifts every revolute joint of `q` (nv) by a multiple of 2π: towards `prev` when given,
+/// otherwise into (or nearest) the joint's range when that lowers the violation. Returns the
+/// shifts made as (joint index, shift in rad).
+pub fn unwrap_angles(model: &Model, q: &mut [f64], prev: Option<&[f64]>) -> Vec<(usize, f64)> {
+    let tau = std::f64::consts::TAU;
+    let mut out = Vec::new();
+    for (k, j) in model.joints.iter().enumerate().take(q.len()) {
+        if j.kind != JointKind::Revolute || !q[k].is_finite() {
+            continue;
+        }
+        let shift = match prev.and_then(|p| p.get(k)).filter(|v| v.is_finite()) {
+            Some(&p) => -((q[k] - p) / tau).round() * tau,
+            None => {
+                let (lo, hi) = (j.limits.lower, j.limits.upper);
+                if !(lo.is_finite() && hi.is_finite()) {
+                    continue;
+                }
+                let viol = |v: f64| (lo - v).max(v - hi).max(0.0);
+                let mid = 0.5 * (lo + hi);
+                let s = -((q[k] - mid) / tau).round() * tau;
+                if viol(q[k] + s) < viol(q[k]) {
+                    s
+                } else {
+                    0.0
+                }
+            }
+        };
+        if shift != 0.0 {
+            q[k] += shift;
+            out.push((k, shift));
+        }
+    }
+    out
+}
+
+/// Where an effector's patch is by forward kinematics (world, m).
+#[derive(Clone, Debug)]
+struct PatchFk {
+    points: Vec<DVec3>,
+    centre: DVec3,
+    normal: DVec3,
+}
+
+fn patch_fk(model: &Model, data: &Data, effector: usize) -> PatchFk {
+    let e = &model.end_effectors[effector];
+    let t = frame_placement(model, data, e.frame);
+    let points: Vec<DVec3> = e
+        .contact_points
+        .iter()
+        .map(|p| t.transform_point3(*p))
+        .collect();
+    let centre = points.iter().sum::<DVec3>() / points.len().max(1) as f64;
+    let normal = (t.matrix3 * e.normal)
+        .try_normalize()
+        .unwrap_or(DVec3::NEG_Z);
+    PatchFk {
+        points,
+        centre,
+        normal,
+    }
+}
+
+/// The surface point to put a patch on, near `p`: nearest face, preferring (within
+/// `face_tolerance`) the face whose normal best opposes `patch_normal`; buried faces skipped.
+fn choose_surface(
+    scene: &Scene,
+    p: DVec3,
+    patch_normal: DVec3,
+    s: &RepairSettings,
+    buf: &mut Vec<SurfacePoint>,
+) -> Option<SurfacePoint> {
+    let hint = -patch_normal;
+    surface_candidates(scene, p, s.search_radius, Some(hint), buf);
+    buf.retain(|c| {
+        // A face whose outside is inside another solid is not a surface.
+        nearest_surface_point(scene, c.point + c.normal * 1e-4, 1e-3, Some(c.normal))
+            .is_none_or(|o| o.signed_distance > -5e-5)
+    });
+    let dist = |c: &SurfacePoint| (p - c.point).length();
+    let d0 = buf.iter().map(dist).fold(f64::INFINITY, f64::min);
+    buf.iter()
+        .filter(|c| dist(c) <= d0 + s.face_tolerance)
+        .max_by(|a, b| a.normal.dot(hint).total_cmp(&b.normal.dot(hint)))
+        .copied()
+}
+
+/// The nearest joint at or above `joint` that carries a capsule or mass (intermediate Euler-chain
+/// joints are massless and carry none): the "body" of a joint chain link.
+fn body_of(model: &Model, joint: usize) -> usize {
+    let mut j = joint;
+    loop {
+        if model.joints[j].body.mass > 0.0 || model.capsules.iter().any(|c| c.joint == j) {
+            return j;
+        }
+        match model.joints[j].parent {
+            Some(p) => j = p,
+            None => return joint,
+        }
+    }
+}
+
+/// One limb's decision before the IK.
+struct Decision {
+    limb: Limb,
+    effector: usize,
+    detected: bool,
+    active: bool,
+    stated_to_surface: Option<f64>,
+    before: f64,
+    target: Option<SurfacePoint>,
+    note: Option<String>,
+    /// Patch centre to target (for the "no contact left" rule).
+    move_needed: f64,
+    dropped_for_distance: bool,
+}
+
+fn validate(model: &Model, poses: &[KeyPose]) -> Result<()> {
+    if poses.is_empty() {
+        return Err(Error::new("repair", "", "no key poses"));
+    }
+    let nv = model.nv();
+    for (i, p) in poses.iter().enumerate() {
+        let loc = format!("pose {i}");
+        if p.q.len() != nv {
+            return Err(Error::new(
+                "repair",
+                loc,
+                format!("q has {} entries, the model has {nv} joints", p.q.len()),
+            ));
+        }
+        if let Some(k) = p.q.iter().position(|v| !v.is_finite()) {
+            return Err(Error::new(
+                "repair",
+                loc,
+                format!("q[{k}] ({}) is not finite", model.joints[k].name),
+            ));
+        }
+        for (c_i, c) in p.contacts.iter().enumerate() {
+            if c.stated.is_some_and(|s| !s.is_finite()) {
+                return Err(Error::new(
+                    "repair",
+                    loc,
+                    format!("stated position of {} is not finite", limb_tag(c.limb)),
+                ));
+            }
+            if p.contacts[..c_i].iter().any(|o| o.limb == c.limb) {
+                return Err(Error::new(
+                    "repair",
+                    loc,
+                    format!("{} is listed twice", limb_tag(c.limb)),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Deepest penetration (m, >= 0) of the capsules not skipped.
+fn penetration(
+    model: &Model,
+    data: &Data,
+    scene: &Scene,
+    skip: &[bool],
+    query: &mut CapsuleSceneQuery,
+) -> f64 {
+    model
+        .capsules
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !skip[*i])
+        .map(|(_, c)| {
+            let pose = &data.omi[c.joint];
+            let cap = WorldCapsule::new(
+                pose.transform_point3(c.a),
+                pose.transform_point3(c.b),
+                c.radius,
+            );
+            query.depth(scene, &cap)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Repairs the key poses (see the module documentation). Returns one `RepairedPose` and one
+/// `PoseRepair` per input pose, in order.
+pub fn repair(
+    model: &Model,
+    scene: &Scene,
+    poses: &[KeyPose],
+    settings: &RepairSettings,
+) -> Result<(Vec<RepairedPose>, Vec<PoseRepair>)> {
+    settings.check()?;
+    validate(model, poses)?;
+    let mut data = Data::new(model);
+    let mut query = CapsuleSceneQuery::new();
+    let mut buf = Vec::new();
+    let mut out_poses = Vec::with_capacity(poses.len());
+    let mut reports = Vec::with_capacity(poses.len());
+    let mut prev_unwrapped: Option<Vec<f64>> = None;
+    for (pi, pose) in poses.iter().enumerate() {
+        // 1. Unwrap.
+        let mut q = pose.q.clone();
+        let shifts = if settings.unwrap {
+            unwrap_angles(model, &mut q, prev_unwrapped.as_deref())
+        } else {
+            Vec::new()
+        };
+        prev_unwrapped = Some(q.clone());
+        forward_kinematics(model, &mut data, &q);
+
+        // 2. Contacts.
+        let mut decisions: Vec<Decision> = Vec::new();
+        for limb in Limb::ALL {
+            let Some(effector) = model.end_effectors.iter().position(|e| e.limb == limb) else {
+                continue;
+            };
+            if model.end_effectors[effector].contact_points.is_empty() {
+                continue;
+            }
+            let fk = patch_fk(model, &data, effector);
+            let stated = pose.contacts.iter().find(|c| c.limb == limb);
+            let active_in = stated.and_then(|c| c.active);
+            let position = stated.and_then(|c| c.stated);
+            let mut d = Decision {
+                limb,
+                effector,
+                detected: false,
+                active: false,
+                stated_to_surface: None,
+                before: 0.0,
+                target: None,
+                note: None,
+                move_needed: 0.0,
+                dropped_for_distance: false,
+            };
+            let tag = format!("pose {pi} {}", limb_tag(limb));
+            match active_in {
+                Some(false) => {
+                    // Stated free: report the patch's distance to the nearest surface.
+                    let near = nearest_surface_point(
+                        scene,
+                        fk.centre,
+                        settings.search_radius,
+                        Some(-fk.normal),
+                    );
+                    d.before = near.map_or(settings.search_radius, |n| n.signed_distance.max(0.0));
+                    decisions.push(d);
+                    continue;
+                }
+                Some(true) => d.active = true,
+                None => {
+                    let near = fk
+                        .points
+                        .iter()
+                        .chain(std::iter::once(&fk.centre))
+                        .filter_map(|p| {
+                            nearest_surface_point(
+                                scene,
+                                *p,
+                                settings.detect_distance,
+                                Some(-fk.normal),
+                            )
+                        })
+                        .min_by(|a, b| a.signed_distance.total_cmp(&b.signed_distance));
+                    if let Some(n) = near {
+                        if n.normal.dot(-fk.normal) >= settings.detect_min_cos {
+                            d.active = true;
+                            d.detected = true;
+                        }
+                    }
+                }
+            }
+            if !d.active {
+                let near = nearest_surface_point(
+                    scene,
+                    fk.centre,
+                    settings.search_radius,
+                    Some(-fk.normal),
+                );
+                d.before = near.map_or(settings.search_radius, |n| n.signed_distance.max(0.0));
+                decisions.push(d);
+                continue;
+            }
+            // Target surface point.
+            let from = position.unwrap_or(fk.centre);
+            let mut target = choose_surface(scene, from, fk.normal, settings, &mut buf);
+            if let (Some(pos), Some(t)) = (position, target.as_ref()) {
+                d.stated_to_surface = Some((pos - t.point).length());
+            }
+            if target.is_none() && position.is_some() {
+                target = choose_surface(scene, fk.centre, fk.normal, settings, &mut buf);
+                if target.is_some() {
+                    d.note = Some(format!(
+                        "{tag}: no surface within {} m of the stated position; using the surface nearest the limb",
+                        settings.search_radius
+                    ));
+                }
+            }
+            d.before = (fk.centre - position.unwrap_or(fk.centre)).length();
+            match target {
+                None => {
+                    d.active = false;
+                    d.note = Some(format!(
+                        "{tag}: dropped, no surface within {} m",
+                        settings.search_radius
+                    ));
+                }
+                Some(t) => {
+                    if position.is_none() {
+                        d.before = (fk.centre - t.point).length();
+                    }
+                    d.move_needed = (fk.centre - t.point).length();
+                    d.target = Some(t);
+                    if d.move_needed > settings.max_contact_move {
+                        d.active = false;
+                        d.dropped_for_distance = true;
+                        d.note = Some(format!(
+                            "{tag}: dropped, the limb (forward kinematics) is {:.3} m from its target, more than {} m",
+                            d.move_needed, settings.max_contact_move
+                        ));
+                    }
+                }
+            }
+            decisions.push(d);
+        }
+        if !decisions.iter().any(|d| d.active) {
+            if let Some(d) = decisions
+                .iter_mut()
+                .filter(|d| d.dropped_for_distance)
+                .min_by(|a, b| a.move_needed.total_cmp(&b.move_needed))
+            {
+                d.active = true;
+                d.note = Some(format!(
+                    "pose {pi} {}: kept although {:.3} m from its target: dropping it would leave no contact",
+                    limb_tag(d.limb),
+                    d.move_needed
+                ));
+            }
+        }
+
+        // 3. Patch targets.
+        let mut targets = Vec::new();
+        let mut goals = Vec::new();
+        let mut skip = vec![false; model.capsules.len()];
+        for d in decisions.iter().filter(|d| d.active) {
+            let Some(t) = d.target else { continue };
+            let e = &model.end_effectors[d.effector];
+            let fk = patch_fk(model, &data, d.effector);
+            let rot = DQuat::from_rotation_arc(fk.normal, -t.normal);
+            let points: Vec<DVec3> = fk
+                .points
+                .iter()
+                .map(|p| t.point + rot * (*p - fk.centre))
+                .collect();
+            let frame = &model.frames[e.frame];
+            for (cp, target) in e.contact_points.iter().zip(&points) {
+                goals.push(PointGoal {
+                    joint: frame.joint,
+                    local: frame.placement.transform_point3(*cp),
+                    target: *target,
+                    weight: settings.contact_weight,
+                });
+            }
+            // The end body, and the body carrying its far end (forearm at the wrist, shank at the
+            // ankle), touch the surface by design when the patch lies flat.
+            let parent = model.joints[frame.joint].parent;
+            let parent_body = parent.map(|p| body_of(model, p));
+            for (i, c) in model.capsules.iter().enumerate() {
+                if c.joint == frame.joint || Some(c.joint) == parent_body {
+                    skip[i] = true;
+                }
+            }
+            targets.push(ContactTarget {
+                limb: d.limb,
+                effector: d.effector,
+                points,
+                normal: t.normal,
+            });
+        }
+
+        // 4. IK.
+        let mut warnings = Vec::new();
+        let pen_before = penetration(model, &data, scene, &skip, &mut query);
+        let mut problem = IkProblem::new(model, &q);
+        problem.regularization = settings.regularization;
+        problem.points = goals;
+        let ik_settings = IkSettings {
+            point_tolerance: settings
+                .ik
+                .point_tolerance
+                .min(0.1 * settings.contact_tolerance),
+            ..settings.ik
+        };
+        // Stage 1: contacts only. Stage 2: contacts and push-out, from stage 1; kept only when it
+        // does not break a contact that stage 1 met (contacts come first).
+        let ik_err = |e: Error| Error::new("repair", format!("pose {pi}"), e.to_string());
+        let mut q_rep = q.clone();
+        let mut iterations = 0;
+        let mut contact_err = 0.0;
+        if !problem.points.is_empty() {
+            let res = solve_ik(&problem, &q, &ik_settings).map_err(ik_err)?;
+            iterations += res.iterations;
+            contact_err = res.max_point_error;
+            q_rep = res.q;
+        }
+        if settings.push_out {
+            forward_kinematics(model, &mut data, &q_rep);
+            if penetration(model, &data, scene, &skip, &mut query) > settings.penetration_margin {
+                problem.penetration = Some(PenetrationGoal {
+                    scene,
+                    skip: skip.clone(),
+                    margin: settings.penetration_margin,
+                    weight: settings.penetration_weight,
+                });
+                let res = solve_ik(&problem, &q_rep, &ik_settings).map_err(ik_err)?;
+                iterations += res.iterations;
+                if res.max_point_error <= settings.contact_tolerance.max(contact_err) {
+                    q_rep = res.q;
+                } else {
+                    warnings.push(format!(
+                        "pose {pi}: pushing the body out of the scene would move a contact {:.1} mm off; kept the contacts",
+                        res.max_point_error * 1e3
+                    ));
+                }
+            }
+        }
+        forward_kinematics(model, &mut data, &q_rep);
+        let pen_after = penetration(model, &data, scene, &skip, &mut query);
+
+        // 5. Report.
+        let mut contacts = Vec::new();
+        for d in &decisions {
+            let fk = patch_fk(model, &data, d.effector);
+            let after = match targets.iter().find(|t| t.limb == d.limb) {
+                Some(t) => fk
+                    .points
+                    .iter()
+                    .zip(&t.points)
+                    .map(|(a, b)| (*a - *b).length())
+                    .fold(0.0, f64::max),
+                None => nearest_surface_point(
+                    scene,
+                    fk.centre,
+                    settings.search_radius,
+                    Some(-fk.normal),
+                )
+                .map_or(settings.search_radius, |n| n.signed_distance.max(0.0)),
+            };
+            let active = targets.iter().any(|t| t.limb == d.limb);
+            if active && after > settings.contact_tolerance {
+                warnings.push(format!(
+                    "pose {pi} {}: the IK left a contact point {:.1} mm from its target",
+                    limb_tag(d.limb),
+                    after * 1e3
+                ));
+            }
+            contacts.push(ContactRepair {
+                limb: d.limb,
+                detected: d.detected,
+                active,
+                stated_to_surface_m: d.stated_to_surface,
+                patch_to_target_before_m: d.before,
+                patch_to_target_after_m: after,
+                note: d.note.clone(),
+            });
+        }
+        if pen_after > settings.penetration_margin.max(0.01) {
+            warnings.push(format!(
+                "pose {pi}: a non-contact body part stays {:.1} cm inside the scene",
+                pen_after * 100.0
+            ));
+        }
+        let max_joint_change = q_rep
+            .iter()
+            .zip(&q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        reports.push(PoseRepair {
+            pose: pi,
+            unwrapped: shifts
+                .iter()
+                .map(|(k, s)| (model.joints[*k].name.clone(), *s))
+                .collect(),
+            contacts,
+            penetration_before_m: pen_before,
+            penetration_after_m: pen_after,
+            max_joint_change,
+            ik_iterations: iterations,
+            warnings,
+        });
+        out_poses.push(RepairedPose {
+            q: q_rep,
+            contacts: targets,
+        });
+    }
+    Ok((out_poses, reports))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::problem::LimbContact;
+    use crate::test_models::random_humanoid;
+
+    #[test]
+    fn unwrap_shifts_towards_the_previous_pose_and_into_range() {
+        let model = random_humanoid(1);
+        let nv = model.nv();
+        let tau = std::f64::consts::TAU;
+        let prev = vec![0.0; nv];
+        let mut q = vec![0.0; nv];
+        q[5] = tau - 0.1; // root yaw wrapped
+        q[0] = 7.0; // prismatic: never shifted
+        q[8] = -tau + 0.05;
+        let s = unwrap_angles(&model, &mut q, Some(&prev));
+        assert_eq!(s.len(), 2, "{s:?}");
+        assert!((q[5] + 0.1).abs() < 1e-12 && (q[8] - 0.05).abs() < 1e-12);
+        assert_eq!(q[0], 7.0);
+        // First pose: into the range when that helps, root (unbounded) untouched.
+        let j = (6..nv)
+            .find(|&k| model.joints[k].limits.upper - model.joints[k].limits.lower < tau)
+            .unwrap();
+        let mid = 0.5 * (model.joints[j].limits.lower + model.joints[j].limits.upper);
+        let mut q = vec![0.0; nv];
+        q[j] = mid + tau;
+        q[5] = 4.0;
+        let s = unwrap_angles(&model, &mut q, None);
+        assert_eq!(s, vec![(j, -tau)]);
+        assert_eq!(q[5], 4.0);
+        // The 2π-equivalent wrap of the dodge root (−3.07 → +3.05) becomes a small step.
+        let mut a = vec![0.0; nv];
+        a[5] = -3.07;
+        let mut b = vec![0.0; nv];
+        b[5] = 3.05;
+        let s = unwrap_angles(&model, &mut b, Some(&a));
+        assert_eq!(s.len(), 1);
+        assert!((b[5] - (3.05 - tau)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_input_is_an_error_naming_the_pose() {
+        let model = random_humanoid(1);
+        let scene = Scene::ground_plane(0.0).unwrap();
+        let s = RepairSettings::default();
+        assert!(repair(&model, &scene, &[], &s).is_err());
+        let good = KeyPose {
+            q: vec![0.0; model.nv()],
+            contacts: vec![],
+        };
+        let short = KeyPose {
+            q: vec![0.0; 3],
+            contacts: vec![],
+        };
+        let e = repair(&model, &scene, &[good.clone(), short], &s).unwrap_err();
+        assert_eq!(e.location, "pose 1");
+        let mut nan = good.clone();
+        nan.q[4] = f64::NAN;
+        assert_eq!(
+            repair(&model, &scene, &[nan], &s).unwrap_err().location,
+            "pose 0"
+        );
+        let mut bad_pos = good.clone();
+        bad_pos.contacts.push(LimbContact {
+            limb: Limb::LeftFoot,
+            active: Some(true),
+            stated: Some(DVec3::new(f64::INFINITY, 0.0, 0.0)),
+        });
+        assert!(repair(&model, &scene, &[bad_pos], &s).is_err());
+        let bad_settings = RepairSettings {
+            detect_distance: f64::NAN,
+            ..s
+        };
+        assert!(repair(&model, &scene, &[good], &bad_settings).is_err());
+    }
+}
