@@ -8,6 +8,7 @@
 //! - `schedule`: which contacts are held where, what moves in each segment;
 //! - `metrics`: per-frame quality measured independently of the optimisers;
 //! - `plan`: the pipeline; `params`: its parameters; `problem`: its input types;
+//! - `repair`: input repair of key poses (unwrap, contacts onto surfaces, push out), with `ik`;
 //! - `control`: time budget, cancellation and progress.
 pub mod collision_cost;
 pub mod collision_free;
@@ -16,10 +17,12 @@ pub mod contact_forces;
 pub mod control;
 pub mod display;
 pub mod full_dof;
+pub mod ik;
 pub mod keyframe_vars;
 pub mod metrics;
 pub mod min_jerk;
 pub mod params;
 pub mod plan;
 pub mod problem;
+pub mod repair;
 pub mod schedule;
