@@ -1,8 +1,7 @@
-use poise_core::algorithm::forward_kinematics;
-use poise_core::data::Data;
+//! Plans one built-in scenario natively and prints timings and quality:
+//! `cargo run --release -p poise-core --features parallel --example smoke_plan -- climb`.
 use poise_core::planner::control::{Control, Progress};
-use poise_core::planner::plan::{plan_repaired, PlanInput};
-use poise_core::planner::problem::{ContactTarget, RepairedPose};
+use poise_core::planner::pipeline::plan_scenario;
 use poise_core::scenario::{load_scenario, parse_scenario};
 use std::sync::atomic::AtomicBool;
 
@@ -15,50 +14,11 @@ fn main() {
         std::fs::read(dir.join(p)).map_err(|e| poise_core::Error::new(p, "", e.to_string()))
     })
     .unwrap();
-    let model = &sc.model;
-    let mut data = Data::new(model);
-    let poses: Vec<RepairedPose> = sc
-        .poses
-        .iter()
-        .map(|p| {
-            forward_kinematics(model, &mut data, &p.q);
-            let contacts = p
-                .contacts
-                .iter()
-                .filter(|c| c.active == Some(true))
-                .filter_map(|c| {
-                    let (ei, ee) = model
-                        .end_effectors
-                        .iter()
-                        .enumerate()
-                        .find(|(_, e)| e.limb == c.limb)?;
-                    let fr = &model.frames[ee.frame];
-                    let points = ee
-                        .contact_points
-                        .iter()
-                        .map(|cp| {
-                            data.omi[fr.joint].transform_point3(fr.placement.transform_point3(*cp))
-                        })
-                        .collect();
-                    Some(ContactTarget {
-                        limb: c.limb,
-                        effector: ei,
-                        points,
-                        normal: glam::DVec3::Z,
-                    })
-                })
-                .collect();
-            RepairedPose {
-                q: p.q.clone(),
-                contacts,
-            }
-        })
-        .collect();
     let t0 = std::time::Instant::now();
     let now = move || t0.elapsed().as_secs_f64() * 1e3;
     let cancel = AtomicBool::new(false);
     let progress = |p: Progress| {
-        if p.phase == "phase3" && p.iteration % 20 == 0 {
+        if p.phase == "phase3" && p.iteration % 50 == 0 {
             eprintln!("{} it {} {:?}", p.phase, p.iteration, p.costs);
         }
     };
@@ -68,19 +28,9 @@ fn main() {
         cancel: &cancel,
         progress: &progress,
     };
-    let out = plan_repaired(
-        &PlanInput {
-            model,
-            scene: &sc.scene,
-            poses: &poses,
-            durations: &sc.durations,
-            frames: spec.frames,
-            params: &spec.params,
-        },
-        &control,
-    )
-    .unwrap();
-    println!("{:?}", out.timings);
+    let plan = plan_scenario(&sc, &spec.params, &control).unwrap_or_else(|e| panic!("{e}"));
+    let out = &plan.output;
+    println!("repair {:.0} ms, {:?}", plan.repair_ms, out.timings);
     println!(
         "m={} l={} phase3 its {} stop {}",
         out.inserted_per_segment, out.keyframes, out.phase3_iterations, out.phase3_stop
@@ -89,4 +39,38 @@ fn main() {
     println!("cf      {:?}", out.collision_free.summary);
     println!("final   {:?}", out.final_.summary);
     println!("ms/frame {:.2}", out.timings.total_ms / spec.frames as f64);
+    worst(
+        "initial slip",
+        &out.initial.per_frame.contact_slip_m,
+        &out.times,
+    );
+    worst(
+        "final slip",
+        &out.final_.per_frame.contact_slip_m,
+        &out.times,
+    );
+    worst(
+        "final force residual",
+        &out.final_.per_frame.force_residual_pct_weight,
+        &out.times,
+    );
+    worst(
+        "final penetration",
+        &out.final_.per_frame.penetration_m,
+        &out.times,
+    );
+    worst(
+        "final self penetration",
+        &out.final_.per_frame.self_penetration_m,
+        &out.times,
+    );
+}
+
+#[allow(dead_code)]
+fn worst(name: &str, v: &[f64], t: &[f64]) {
+    let (i, x) = v
+        .iter()
+        .enumerate()
+        .fold((0, 0.0), |a, (i, x)| if *x > a.1 { (i, *x) } else { a });
+    println!("{name}: worst {x:.4} at frame {i} (t = {:.3})", t[i]);
 }

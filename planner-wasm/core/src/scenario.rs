@@ -159,10 +159,12 @@ pub struct PayloadSpec {
 }
 
 /// A scenario ready to plan.
+#[derive(Clone, Debug)]
 pub struct LoadedScenario {
     pub spec: ScenarioSpec,
     pub model: Model,
-    pub scene: Scene,
+    /// Shared: scenes are immutable and can be large.
+    pub scene: std::sync::Arc<Scene>,
     pub poses: Vec<KeyPose>,
     /// Segment durations (s), one per pair of consecutive poses.
     pub durations: Vec<f64>,
@@ -334,7 +336,7 @@ pub fn load_scenario(
     Ok(LoadedScenario {
         spec: spec.clone(),
         model,
-        scene,
+        scene: std::sync::Arc::new(scene),
         poses,
         durations,
         reference_motion,

@@ -4,6 +4,8 @@
 
 use wasm_bindgen::prelude::*;
 
+pub mod session;
+
 #[cfg(feature = "threads")]
 pub use wasm_bindgen_rayon::init_thread_pool;
 

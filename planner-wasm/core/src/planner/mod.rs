@@ -22,6 +22,7 @@ pub mod keyframe_vars;
 pub mod metrics;
 pub mod min_jerk;
 pub mod params;
+pub mod pipeline;
 pub mod plan;
 pub mod problem;
 pub mod repair;

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::planner::collision_free::CollisionFreeSettings;
 use crate::planner::full_dof::{FullDofSettings, Gradient};
 use crate::planner::min_jerk::KeyVelocities;
+use crate::planner::repair::RepairSettings;
 
 /// Which optimiser scheme runs phases 2 and 3.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -35,6 +36,7 @@ pub struct PlanParams {
     pub seed: u64,
     /// Wall-clock budget of the whole run (s); optimisers stop at it and keep their best.
     pub time_budget_s: f64,
+    pub repair: RepairSettings,
     pub collision_free: CollisionFreeSettings,
     pub full_dof: FullDofSettings,
 }
@@ -48,6 +50,7 @@ impl Default for PlanParams {
             friction: 0.8,
             seed: 1,
             time_budget_s: 120.0,
+            repair: RepairSettings::default(),
             collision_free: CollisionFreeSettings::default(),
             full_dof: FullDofSettings::default(),
         }

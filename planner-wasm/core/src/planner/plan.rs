@@ -147,7 +147,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
             }
         }
     }
-    let initial = min_jerk(
+    let interpolated = min_jerk(
         &KeyPoses {
             nv,
             poses: &poses,
@@ -159,6 +159,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     )?;
     let key_keyframes: Vec<usize> = (0..n).map(|j| j * (m + 1)).collect();
     let (held, skip) = schedule.per_interval(&key_keyframes);
+    let initial = project_onto_contacts(model, &schedule, &key_keyframes, &interpolated, params);
     let times = initial.frame_times(input.frames);
     let pairs = SelfCollisionPairs::new(model);
     let t1 = (control.now)();
@@ -250,4 +251,82 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         cancelled: control.cancelled(),
         times,
     })
+}
+
+/// Weight of `q − q_interpolated` in the keyframe projection (per rad), against contact rows
+/// weighted `RepairSettings::contact_weight` per metre.
+const PROJECTION_REGULARIZATION: f64 = 0.05;
+
+/// Joint-space interpolation between two poses that share a hold moves the held limb off it.
+/// Each interior keyframe is moved, by inverse kinematics regularised towards the interpolated
+/// configuration, so that the segment's held contact points sit on their targets; keyframe
+/// velocities are then the central differences of the projected positions. Keyframes of the key
+/// poses are left as they are.
+fn project_onto_contacts(
+    model: &Model,
+    schedule: &ContactSchedule,
+    key_keyframes: &[usize],
+    traj: &Trajectory,
+    params: &PlanParams,
+) -> Trajectory {
+    use crate::planner::ik::{solve_ik, IkProblem, PointGoal};
+    let nv = model.nv();
+    let interior: Vec<(usize, usize)> = key_keyframes
+        .windows(2)
+        .enumerate()
+        .flat_map(|(j, w)| (w[0] + 1..w[1]).map(move |i| (j, i)))
+        .collect();
+    let projected = crate::parallel::par_map(&interior, |&(j, i)| {
+        let held = &schedule.segment_held[j];
+        let q = traj.q_at(i);
+        if held.is_empty() {
+            return q.to_vec();
+        }
+        // Only the joints of the held limbs' own chains move (not the root or the spine, which
+        // would drag the other limbs), close to the interpolated values.
+        let mut problem = IkProblem::new(model, q);
+        problem.regularization = PROJECTION_REGULARIZATION;
+        problem.free = vec![false; nv];
+        for h in held {
+            let ee = &model.end_effectors[schedule.points[h.point].effector];
+            for &c in &ee.chain {
+                let shared = model
+                    .end_effectors
+                    .iter()
+                    .any(|o| o.name != ee.name && o.chain.contains(&c));
+                problem.free[c] = !shared;
+            }
+        }
+        problem.points = held
+            .iter()
+            .map(|h| {
+                let bp = schedule.points[h.point];
+                PointGoal {
+                    joint: bp.joint,
+                    local: bp.local,
+                    target: h.target,
+                    weight: params.repair.contact_weight,
+                }
+            })
+            .collect();
+        let settings = crate::planner::ik::IkSettings {
+            max_reanchors: 0,
+            ..params.repair.ik
+        };
+        match solve_ik(&problem, q, &settings) {
+            Ok(r) if r.max_point_error.is_finite() => r.q,
+            _ => q.to_vec(),
+        }
+    });
+    let mut out = traj.clone();
+    for (&(_, i), q) in interior.iter().zip(projected) {
+        out.q[i * nv..(i + 1) * nv].copy_from_slice(&q);
+    }
+    for &(_, i) in &interior {
+        let dt = out.times[i + 1] - out.times[i - 1];
+        for c in 0..nv {
+            out.qd[i * nv + c] = (out.q[(i + 1) * nv + c] - out.q[(i - 1) * nv + c]) / dt;
+        }
+    }
+    out
 }

@@ -3,7 +3,8 @@
 //!
 //! A limb is *held* through segment j (key poses j → j+1) when it is active at both poses with
 //! targets less than `HOLD_TOLERANCE` apart: its points stay at pose j's targets and can carry
-//! force. Every other limb is free in that segment: its chain moves in phase 2. The capsules of
+//! force. Every other limb is free in that segment: its chain moves in phase 2, except the joints
+//! it shares with a held limb (the spine, when one hand holds and the other is free). The capsules of
 //! a limb's end body (the foot or hand that carries the patch) are left out of the scene
 //! collision terms in every interval where the limb is held, and in the first and last interval
 //! of a segment in which it lifts off or touches down (its sole is on the surface at the key
@@ -100,6 +101,14 @@ impl ContactSchedule {
                             skip_ends[c] = true;
                         }
                     }
+                }
+            }
+            // A joint shared with a held limb's chain (the spine, for a hand) would drag the hold.
+            for hc in &held {
+                let mut j = Some(points[hc.point].joint);
+                while let Some(k) = j {
+                    free[k] = false;
+                    j = model.joints[k].parent;
                 }
             }
             segments.push(SegmentFreedom {

@@ -1,0 +1,56 @@
+//! A scenario from files to frames: input repair, then `plan::plan_repaired`.
+
+use crate::planner::control::{Control, Progress};
+use crate::planner::params::PlanParams;
+use crate::planner::plan::{plan_repaired, PlanInput, PlanOutput};
+use crate::planner::problem::{PoseRepair, RepairedPose};
+use crate::planner::repair::repair;
+use crate::scenario::LoadedScenario;
+use crate::Result;
+
+/// Everything a plan of a scenario produced.
+#[derive(Clone, Debug)]
+pub struct ScenarioPlan {
+    /// The key poses after repair.
+    pub repaired: Vec<RepairedPose>,
+    /// What repair did, per pose.
+    pub repair: Vec<PoseRepair>,
+    /// Time spent in repair (ms).
+    pub repair_ms: f64,
+    /// The plan.
+    pub output: PlanOutput,
+}
+
+/// Repairs the scenario's key poses and plans through them.
+pub fn plan_scenario(
+    sc: &LoadedScenario,
+    params: &PlanParams,
+    control: &Control,
+) -> Result<ScenarioPlan> {
+    let t0 = (control.now)();
+    let (repaired, report) = repair(&sc.model, &sc.scene, &sc.poses, &params.repair)?;
+    let repair_ms = (control.now)() - t0;
+    control.report(Progress {
+        phase: "repair",
+        fraction: 1.0,
+        iteration: 0,
+        costs: vec![],
+    });
+    let output = plan_repaired(
+        &PlanInput {
+            model: &sc.model,
+            scene: &sc.scene,
+            poses: &repaired,
+            durations: &sc.durations,
+            frames: sc.spec.frames,
+            params,
+        },
+        control,
+    )?;
+    Ok(ScenarioPlan {
+        repaired,
+        repair: report,
+        repair_ms,
+        output,
+    })
+}
