@@ -1,17 +1,48 @@
-//! `poise`: the command line of the Poise planner.
+//! `poise`: the command line of the Poise planner. Each subcommand is one variant of [`Command`]
+//! and one module with an `Args` struct and a `run` function.
 
+mod bench_collision;
+mod bench_kernels;
+mod fixtures;
+mod report;
+
+use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+#[derive(Parser)]
+#[command(name = "poise", version, about = "Poise planner, natively")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print the version of the core.
+    Version,
+    /// Time the rigid-body kernels on the benchmark characters.
+    BenchKernels(bench_kernels::Args),
+    /// Time capsule-vs-scene queries on the ITOMP truck and dodge scenes.
+    BenchCollision(bench_collision::Args),
+}
+
+/// What a subcommand returns: a message for stderr on failure.
+pub type CmdResult = Result<(), String>;
+
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    match args.first().map(String::as_str) {
-        Some("--version") | Some("version") => {
+    let result = match Cli::parse().command {
+        Command::Version => {
             println!("{}", poise_core::version());
-            ExitCode::SUCCESS
+            Ok(())
         }
-        _ => {
-            eprintln!("usage: poise <command>\n\ncommands:\n  version    print the version");
-            ExitCode::from(2)
+        Command::BenchKernels(args) => bench_kernels::run(&args),
+        Command::BenchCollision(args) => bench_collision::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("poise: {e}");
+            ExitCode::FAILURE
         }
     }
 }

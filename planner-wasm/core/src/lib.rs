@@ -12,6 +12,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod algorithm;
+pub mod bench_suite;
 pub mod character;
 pub mod collision;
 pub mod data;
