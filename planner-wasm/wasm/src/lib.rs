@@ -35,3 +35,64 @@ pub fn has_threads() -> bool {
 pub fn thread_count() -> usize {
     poise_core::thread_count()
 }
+
+#[wasm_bindgen]
+extern "C" {
+    /// `performance.now()` (ms, sub-millisecond where the page allows; a global in windows and
+    /// workers). `Date.now()` would be too coarse for calls of a few microseconds.
+    #[wasm_bindgen(js_namespace = performance, js_name = now)]
+    fn performance_now() -> f64;
+}
+
+fn bench_target() -> &'static str {
+    if cfg!(feature = "threads") {
+        "wasm-threads"
+    } else {
+        "wasm-single"
+    }
+}
+
+fn to_js(e: impl std::fmt::Display) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+/// Times the rigid-body kernels on the three benchmark characters (Rocketbox from `urdf_text`,
+/// CMU from `bvh_text`, the test humanoid), `iterations` calls each. Returns the records of
+/// `poise_core::bench_suite::bench_kernels` as a JSON list.
+#[wasm_bindgen(js_name = benchKernels)]
+pub fn bench_kernels(
+    urdf_text: &str,
+    bvh_text: &str,
+    iterations: usize,
+) -> Result<String, JsError> {
+    let now = || performance_now();
+    let recs = poise_core::bench_suite::bench_kernels(
+        &poise_core::bench_suite::CHARACTERS,
+        urdf_text,
+        bvh_text,
+        iterations,
+        bench_target(),
+        &now,
+    )
+    .map_err(to_js)?;
+    serde_json::to_string(&recs).map_err(to_js)
+}
+
+/// Times the capsule queries on one ITOMP scene (`scene_name` e.g. "truck_simple", its COLLADA
+/// text), `iterations` queries per case. Returns the records as a JSON list.
+#[wasm_bindgen(js_name = benchCollision)]
+pub fn bench_collision(
+    scene_name: &str,
+    dae_text: &str,
+    iterations: usize,
+) -> Result<String, JsError> {
+    let now = || performance_now();
+    let recs = poise_core::bench_suite::bench_collision(
+        &[(scene_name, dae_text)],
+        iterations,
+        bench_target(),
+        &now,
+    )
+    .map_err(to_js)?;
+    serde_json::to_string(&recs).map_err(to_js)
+}

@@ -1,0 +1,118 @@
+// The kernel and collision benchmarks in headless Chromium: serves the production build in dist/
+// with `vite preview` (cross-origin isolated, so the threaded module loads), opens bench.html in
+// Debian's Chromium, waits for `window.poiseBench`, prints the tables and writes the JSON records.
+// Builds nothing: run `npm run build` first. Port 4191 by default (4190 is on the Fetch standard's
+// list of blocked ports; 4173/4174/5173 belong to the tests and the dev server). Usage:
+//   node scripts/bench-wasm.mjs [--iterations N] [--collision N] [--single] [--port 4191]
+//                               [--json bench-out/kernels-wasm.json] [--collision-json FILE]
+//                               [--native bench-out/kernels-native.json]
+// With a native JSON (from `npm run bench:kernels`) it also prints wasm / native per cell.
+import { spawn } from 'node:child_process';
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { dirname } from 'node:path';
+import { parseArgs } from 'node:util';
+import { chromium } from '@playwright/test';
+
+const { values: opt } = parseArgs({
+  options: {
+    iterations: { type: 'string', default: '20000' },
+    collision: { type: 'string', default: '100000' },
+    single: { type: 'boolean', default: false },
+    port: { type: 'string', default: '4191' },
+    json: { type: 'string', default: 'bench-out/kernels-wasm.json' },
+    'collision-json': { type: 'string', default: 'bench-out/collision-wasm.json' },
+    native: { type: 'string', default: 'bench-out/kernels-native.json' },
+  },
+});
+process.chdir(new URL('..', import.meta.url).pathname);
+if (!existsSync('dist/bench.html')) {
+  console.error('dist/bench.html is missing: run `npm run build` first');
+  process.exit(2);
+}
+
+// The same flags as playwright.config.ts.
+const chromiumArgs = [
+  '--no-sandbox', '--disable-background-networking', '--disable-component-update', '--disable-sync',
+  '--disable-quic', '--no-first-run', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+];
+const base = `http://127.0.0.1:${opt.port}/`;
+
+const server = spawn(process.execPath, ['node_modules/vite/bin/vite.js', 'preview', '--port', opt.port, '--strictPort', '--bypass-lock'], {
+  stdio: ['ignore', 'ignore', 'inherit'],
+});
+let browser;
+try {
+  await waitFor(base);
+  browser = await chromium.launch({ executablePath: process.env.POISE_CHROMIUM ?? '/usr/bin/chromium', args: chromiumArgs });
+  const page = await browser.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  page.on('console', (m) => m.type() === 'error' && errors.push(m.text()));
+  const query = new URLSearchParams({ iterations: opt.iterations, collision: opt.collision });
+  if (opt.single) query.set('build', 'single');
+  await page.goto(`${base}bench.html?${query}`);
+  const res = await page.evaluate(() => window.poiseBench, undefined, { timeout: 0 });
+  if (errors.length) throw new Error(`the page reported errors:\n${errors.join('\n')}`);
+  const hwc = await page.evaluate(() => navigator.hardwareConcurrency);
+  console.log(`${res.version}, ${res.build} build, rayon pool ${res.poolThreads} (hardwareConcurrency ${hwc}), ` +
+    `cross-origin isolated ${res.isolated}\n${res.userAgent}\n`);
+
+  const native = existsSync(opt.native) ? JSON.parse(readFileSync(opt.native, 'utf8')) : null;
+  const k = res.kernels;
+  const label = (r) => `${r.character} (${r.dof})`;
+  const cols = unique(k.map(label));
+  console.log(`kernels, µs per call (${k[0].iterations} iterations, ${k[0].target})`);
+  printTable('kernel', unique(k.map((r) => r.kernel)), cols, (kernel, col) => k.find((r) => r.kernel === kernel && label(r) === col)?.microseconds);
+  if (native) {
+    console.log(`\nwasm / native (native from ${opt.native})`);
+    printTable('kernel', unique(k.map((r) => r.kernel)), cols, (kernel, col) => {
+      const w = k.find((r) => r.kernel === kernel && label(r) === col);
+      const n = native.find((r) => r.kernel === kernel && r.character === w?.character);
+      return w && n ? w.microseconds / n.microseconds : undefined;
+    }, 2);
+  }
+  const c = res.collision;
+  console.log(`\ncapsule queries, µs per query (${c[0].iterations} per case)`);
+  printTable('query', unique(c.map((r) => r.query)), unique(c.map((r) => r.scene)), (q, s) => c.find((r) => r.query === q && r.scene === s)?.microseconds);
+  write(opt.json, k);
+  write(opt['collision-json'], c);
+} finally {
+  await browser?.close();
+  server.kill();
+}
+
+async function waitFor(url) {
+  for (let i = 0; i < 300; i++) {
+    try {
+      if ((await fetch(url)).ok) return;
+    } catch {
+      // not up yet
+    }
+    if (server.exitCode !== null) throw new Error(`vite preview exited with ${server.exitCode} (port ${opt.port} busy?)`);
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  throw new Error(`${url} did not come up`);
+}
+
+function unique(xs) {
+  return [...new Set(xs)];
+}
+
+function printTable(corner, rows, cols, cell, digits = 3) {
+  const w0 = Math.max(corner.length, ...rows.map((r) => r.length));
+  const ws = cols.map((c) => Math.max(9, c.length));
+  console.log([corner.padEnd(w0), ...cols.map((c, i) => c.padStart(ws[i]))].join('  '));
+  for (const r of rows) {
+    const cells = cols.map((c, i) => {
+      const v = cell(r, c);
+      return (v === undefined ? '-' : v.toFixed(digits)).padStart(ws[i]);
+    });
+    console.log([r.padEnd(w0), ...cells].join('  '));
+  }
+}
+
+function write(path, value) {
+  mkdirSync(dirname(path), { recursive: true });
+  writeFileSync(path, `${JSON.stringify(value, null, 2)}\n`);
+  console.log(`wrote ${path}`);
+}
