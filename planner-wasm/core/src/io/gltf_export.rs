@@ -10,10 +10,11 @@
 //! `u32` indices. One double-sided grey material (the scene has open quads). Parts without
 //! triangles are left out.
 
+use super::glb::{BinBuffer, ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER};
 use super::mesh::MeshPart;
 use crate::scene::Scene;
 use glam::DVec3;
-use serde_json::{json, Value};
+use serde_json::json;
 
 /// World z-up (m) → glTF y-up (m): (x, y, z) → (x, z, −y).
 pub fn world_to_gltf(p: DVec3) -> DVec3 {
@@ -28,19 +29,10 @@ pub fn scene_to_glb(scene: &Scene) -> Vec<u8> {
 
 /// Triangle meshes (world frame, z-up, m) as a GLB file (see the module documentation).
 pub fn meshes_to_glb(parts: &[&MeshPart]) -> Vec<u8> {
-    let mut bin: Vec<u8> = Vec::new();
-    let mut views = Vec::new();
+    let mut buf = BinBuffer::default();
     let mut accessors = Vec::new();
     let mut meshes = Vec::new();
     let mut nodes = Vec::new();
-    let mut push_view = |bin: &mut Vec<u8>, data: &[u8], target: u32| -> usize {
-        while bin.len() & 3 != 0 {
-            bin.push(0);
-        }
-        views.push(json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": data.len(), "target": target}));
-        bin.extend_from_slice(data);
-        views.len() - 1
-    };
     for part in parts {
         let tris: Vec<[DVec3; 3]> = part
             .indices
@@ -75,9 +67,9 @@ pub fn meshes_to_glb(parts: &[&MeshPart]) -> Vec<u8> {
             }
         }
         let count = tris.len() * 3;
-        let vp = push_view(&mut bin, &pos, 34962);
-        let vn = push_view(&mut bin, &nrm, 34962);
-        let vi = push_view(&mut bin, &idx, 34963);
+        let vp = buf.push_view(&pos, Some(ARRAY_BUFFER));
+        let vn = buf.push_view(&nrm, Some(ARRAY_BUFFER));
+        let vi = buf.push_view(&idx, Some(ELEMENT_ARRAY_BUFFER));
         let a0 = accessors.len();
         accessors.push(json!({"bufferView": vp, "componentType": 5126, "count": count, "type": "VEC3", "min": lo, "max": hi}));
         accessors
@@ -89,11 +81,8 @@ pub fn meshes_to_glb(parts: &[&MeshPart]) -> Vec<u8> {
             "attributes": {"POSITION": a0, "NORMAL": a0 + 1}, "indices": a0 + 2, "material": 0, "mode": 4}]}));
         nodes.push(json!({"name": part.name, "mesh": meshes.len() - 1}));
     }
-    while bin.len() & 3 != 0 {
-        bin.push(0);
-    }
     let node_ids: Vec<usize> = (0..nodes.len()).collect();
-    let mut doc = json!({
+    let doc = json!({
         "asset": {"version": "2.0", "generator": concat!("poise-core ", env!("CARGO_PKG_VERSION"))},
         "scene": 0,
         "scenes": [{"name": "scene", "nodes": node_ids}],
@@ -102,27 +91,6 @@ pub fn meshes_to_glb(parts: &[&MeshPart]) -> Vec<u8> {
         "materials": [{"name": "scene", "doubleSided": true,
             "pbrMetallicRoughness": {"baseColorFactor": [0.62, 0.64, 0.68, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.9}}],
         "accessors": accessors,
-        "bufferViews": views,
     });
-    if !bin.is_empty() {
-        doc["buffers"] = Value::Array(vec![json!({"byteLength": bin.len()})]);
-    }
-    let mut js = serde_json::to_vec(&doc).unwrap_or_default();
-    while js.len() & 3 != 0 {
-        js.push(b' ');
-    }
-    let total = 12 + 8 + js.len() + if bin.is_empty() { 0 } else { 8 + bin.len() };
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(js.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&js);
-    if !bin.is_empty() {
-        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&bin);
-    }
-    out
+    buf.finish(doc)
 }

@@ -7,6 +7,7 @@
 
 pub mod bvh;
 pub mod collada;
+mod glb;
 pub mod gltf_export;
 pub mod mesh;
 pub mod motion_csv;
