@@ -10,6 +10,7 @@ pub mod collada;
 mod glb;
 pub mod gltf_export;
 pub mod mesh;
+pub mod motion_bvh;
 pub mod motion_csv;
 pub mod obj_export;
 pub mod rbprm;
