@@ -1,12 +1,14 @@
 //! motion.bvh and motion.glb: the exported files reproduce the model's body poses.
 
-use glam::{DAffine3, DMat3, DVec3};
+use glam::{DAffine3, DMat3, DQuat, DVec3};
 use poise_core::algorithm::forward_kinematics;
 use poise_core::character::from_bvh::{build_from_bvh, BvhOptions};
 use poise_core::character::rocketbox::{build_rocketbox, RocketboxOptions};
 use poise_core::data::Data;
 use poise_core::io::bvh::parse_bvh;
+use poise_core::io::gltf_export::world_to_gltf;
 use poise_core::io::motion_bvh::{motion_bodies, motion_bvh};
+use poise_core::io::motion_glb::motion_glb;
 use poise_core::model::Model;
 use poise_core::rng::SplitMix64;
 use poise_core::trajectory::Sample;
@@ -225,4 +227,145 @@ fn bvh_rejects_bad_input() {
     let h = poise_core::test_models::random_humanoid(3);
     let e = motion_bodies(&h).unwrap_err();
     assert!(e.message.contains("prismatic"), "{e}");
+}
+
+/// Per node: (translation, rotation) at key `f` from the animation, else the node's rest TRS.
+fn keyed_trs(doc: &gltf::Gltf, f: usize) -> Vec<(DVec3, DQuat)> {
+    use gltf::animation::util::ReadOutputs;
+    use gltf::animation::Property;
+    let blob = doc.blob.as_deref().expect("GLB has a BIN chunk");
+    let mut trs: Vec<(DVec3, DQuat)> = doc
+        .nodes()
+        .map(|n| {
+            let (t, r, s) = n.transform().decomposed();
+            assert_eq!(s, [1.0; 3]);
+            (
+                DVec3::from(t.map(f64::from)),
+                DQuat::from_array(r.map(f64::from)),
+            )
+        })
+        .collect();
+    let anim = doc.animations().next().expect("an animation");
+    for ch in anim.channels() {
+        let node = ch.target().node().index();
+        let reader = ch.reader(|_| Some(blob));
+        match (ch.target().property(), reader.read_outputs().unwrap()) {
+            (Property::Rotation, ReadOutputs::Rotations(r)) => {
+                let q = r.into_f32().nth(f).unwrap();
+                trs[node].1 = DQuat::from_array(q.map(f64::from));
+            }
+            (Property::Translation, ReadOutputs::Translations(t)) => {
+                trs[node].0 = DVec3::from(t.into_iter().nth(f).unwrap().map(f64::from));
+            }
+            (p, _) => panic!("unexpected channel {p:?}"),
+        }
+    }
+    trs
+}
+
+#[test]
+fn glb_plays_the_body_poses() {
+    for (name, m, _) in models() {
+        let ss = samples(&m, 11, 7);
+        let glb = motion_glb(&m, &ss, "walk").unwrap();
+        let doc = gltf::Gltf::from_slice(&glb).unwrap();
+        let blob = doc.blob.as_deref().unwrap();
+        let bodies = motion_bodies(&m).unwrap();
+        assert_eq!(doc.nodes().count(), bodies.len() + 1, "{name}");
+        let scene = doc.default_scene().unwrap();
+        let roots: Vec<usize> = scene.nodes().map(|n| n.index()).collect();
+        assert_eq!(roots.len(), 1);
+        let node_of = |b: &str| doc.nodes().find(|n| n.name() == Some(b)).unwrap();
+        // Hierarchy = body tree; capsule bodies carry a mesh.
+        for b in &bodies {
+            let n = node_of(&b.name);
+            let kids: Vec<&str> = n.children().map(|c| c.name().unwrap()).collect();
+            let want: Vec<&str> = b
+                .children
+                .iter()
+                .map(|&c| bodies[c].name.as_str())
+                .collect();
+            assert_eq!(kids, want, "{name}: children of {}", b.name);
+            let has_caps = m.capsules.iter().any(|c| c.joint == b.joint());
+            assert_eq!(n.mesh().is_some(), has_caps, "{name}: mesh of {}", b.name);
+        }
+        // One rotation channel per body node, a translation channel for the root body.
+        let anim = doc.animations().next().unwrap();
+        assert_eq!(anim.name(), Some("walk"));
+        let mut rotated = vec![false; doc.nodes().count()];
+        let mut translated = Vec::new();
+        for ch in anim.channels() {
+            let s = ch.sampler();
+            assert_eq!(s.interpolation(), gltf::animation::Interpolation::Linear);
+            assert_eq!(s.input().count(), ss.len());
+            assert_eq!(s.output().count(), ss.len());
+            let input = s.input();
+            let min = input.min().unwrap()[0].as_f64().unwrap();
+            let max = input.max().unwrap()[0].as_f64().unwrap();
+            assert_eq!(min, 0.0);
+            assert!(
+                (max - (ss.last().unwrap().t - ss[0].t)).abs() < 1e-6,
+                "{max}"
+            );
+            let times: Vec<f32> = ch.reader(|_| Some(blob)).read_inputs().unwrap().collect();
+            for (t, smp) in times.iter().zip(&ss) {
+                assert!((*t as f64 - (smp.t - ss[0].t)).abs() < 1e-6);
+            }
+            let node = ch.target().node().index();
+            match ch.target().property() {
+                gltf::animation::Property::Rotation => rotated[node] = true,
+                gltf::animation::Property::Translation => translated.push(node),
+                p => panic!("{p:?}"),
+            }
+        }
+        for b in &bodies {
+            assert!(rotated[node_of(&b.name).index()], "{name}: {}", b.name);
+        }
+        assert_eq!(translated, vec![node_of(&bodies[0].name).index()]);
+        // Composing the keyed TRS from the scene root reproduces the body poses, y-up.
+        let up = DQuat::from_rotation_x(-std::f64::consts::FRAC_PI_2);
+        let mut data = Data::new(&m);
+        for f in [0, 3, ss.len() - 1] {
+            forward_kinematics(&m, &mut data, &ss[f].q);
+            let trs = keyed_trs(&doc, f);
+            let mut world = vec![None; trs.len()];
+            let mut stack: Vec<(usize, DAffine3)> = vec![(roots[0], DAffine3::IDENTITY)];
+            while let Some((n, parent)) = stack.pop() {
+                let (t, r) = trs[n];
+                let w = parent * DAffine3::from_rotation_translation(r, t);
+                world[n] = Some(w);
+                for c in doc.nodes().nth(n).unwrap().children() {
+                    stack.push((c.index(), w));
+                }
+            }
+            for b in &bodies {
+                let w = world[node_of(&b.name).index()].unwrap();
+                let want = data.omi[b.joint()];
+                let dp = (w.translation - world_to_gltf(want.translation)).length();
+                assert!(dp < 1e-5, "{name} frame {f} {}: {dp} m", b.name);
+                let dr = rot_err(w.matrix3, DMat3::from_quat(up) * want.matrix3);
+                assert!(dr < 1e-5, "{name} frame {f} {}: {dr} rad", b.name);
+            }
+        }
+    }
+}
+
+#[test]
+fn glb_rejects_bad_input() {
+    let m = cmu();
+    let mut ss = samples(&m, 2, 3);
+    assert!(motion_glb(&m, &[], "x").is_err());
+    let mut back = ss.clone();
+    back[2].t = back[1].t;
+    assert!(motion_glb(&m, &back, "x").is_err());
+    ss[2].q[0] = f64::INFINITY;
+    let e = motion_glb(&m, &ss, "x").unwrap_err();
+    assert_eq!(e.location, "sample 2", "{e}");
+    ss[2].q[0] = 0.0;
+    ss[0].t = f64::NAN;
+    assert!(motion_glb(&m, &ss, "x").is_err());
+    // A single sample is a valid, still file.
+    ss[0].t = 0.0;
+    let one = motion_glb(&m, &ss[..1], "").unwrap();
+    assert!(gltf::Gltf::from_slice(&one).is_ok());
 }

@@ -51,6 +51,16 @@ impl BinBuffer {
     }
 }
 
+/// Little-endian bytes of `f32` values.
+pub(crate) fn f32_bytes(values: impl IntoIterator<Item = f32>) -> Vec<u8> {
+    values.into_iter().flat_map(f32::to_le_bytes).collect()
+}
+
+/// Little-endian bytes of `u32` values.
+pub(crate) fn u32_bytes(values: impl IntoIterator<Item = u32>) -> Vec<u8> {
+    values.into_iter().flat_map(u32::to_le_bytes).collect()
+}
+
 /// The GLB file of a JSON document and its binary buffer (`bin` must already be 4-byte padded
 /// or is padded here; an empty `bin` gives a file without BIN chunk).
 pub(crate) fn glb_bytes(doc: &Value, bin: &[u8]) -> Vec<u8> {

@@ -12,6 +12,7 @@ pub mod gltf_export;
 pub mod mesh;
 pub mod motion_bvh;
 pub mod motion_csv;
+pub mod motion_glb;
 pub mod obj_export;
 pub mod rbprm;
 pub mod stl;
