@@ -18,7 +18,7 @@ fn main() {
     let now = move || t0.elapsed().as_secs_f64() * 1e3;
     let cancel = AtomicBool::new(false);
     let progress = |p: Progress| {
-        if p.phase == "phase3" && p.iteration % 50 == 0 {
+        if p.phase == "phase3" && p.iteration.is_multiple_of(50) {
             eprintln!("{} it {} {:?}", p.phase, p.iteration, p.costs);
         }
     };
