@@ -53,4 +53,41 @@ fn main() {
         }
     }
     println!("double support: {} frames in runs {:?}", ds.len(), runs);
+    steps(&ch.model, &qs, &ds);
+}
+
+/// Pairs of double-support frames (a, b) between which one foot stays (< 1.5 cm) and the other
+/// steps (> 20 cm), printed for choosing the key frames of a walking scenario.
+#[allow(dead_code)]
+pub fn steps(model: &poise_core::Model, qs: &[Vec<f64>], ds: &[usize]) {
+    use poise_core::algorithm::forward_kinematics;
+    let mut data = poise_core::data::Data::new(model);
+    let centre = |data: &mut poise_core::data::Data, q: &[f64], e: usize| {
+        forward_kinematics(model, data, q);
+        let ee = &model.end_effectors[e];
+        let fr = &model.frames[ee.frame];
+        data.omi[fr.joint].transform_point3(fr.placement.translation)
+    };
+    let feet: Vec<usize> = (0..model.end_effectors.len())
+        .filter(|&e| {
+            matches!(
+                model.end_effectors[e].limb,
+                poise_core::model::Limb::LeftFoot | poise_core::model::Limb::RightFoot
+            )
+        })
+        .collect();
+    for &a in ds.iter().step_by(4) {
+        for &b in ds.iter().filter(|&&b| b > a + 50 && b < a + 160).step_by(4) {
+            let d: Vec<f64> = feet
+                .iter()
+                .map(|&e| centre(&mut data, &qs[a], e).distance(centre(&mut data, &qs[b], e)))
+                .collect();
+            if d.iter().any(|x| *x < 0.015) && d.iter().any(|x| *x > 0.2) {
+                println!(
+                    "step {a} -> {b}: foot moves {:?}",
+                    d.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>()
+                );
+            }
+        }
+    }
 }

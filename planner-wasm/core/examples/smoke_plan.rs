@@ -30,6 +30,41 @@ fn main() {
     };
     let plan = plan_scenario(&sc, &spec.params, &control).unwrap_or_else(|e| panic!("{e}"));
     let out = &plan.output;
+    for w in plan.repaired.windows(2) {
+        for a in &w[0].contacts {
+            if let Some(b) = w[1].contacts.iter().find(|b| b.limb == a.limb) {
+                let ca: glam::DVec3 = a.points.iter().copied().sum::<glam::DVec3>() / 4.0;
+                let cb: glam::DVec3 = b.points.iter().copied().sum::<glam::DVec3>() / 4.0;
+                print!("{:?} moves {:.3} m; ", a.limb, ca.distance(cb));
+            }
+        }
+        println!();
+    }
+    for r in &plan.repair {
+        let c: Vec<String> = r
+            .contacts
+            .iter()
+            .map(|c| {
+                format!(
+                    "{:?}:{}{}",
+                    c.limb,
+                    if c.active { "on" } else { "off" },
+                    c.note
+                        .as_deref()
+                        .map(|n| format!(" ({n})"))
+                        .unwrap_or_default()
+                )
+            })
+            .collect();
+        println!(
+            "pose {}: {} pen {:.3}->{:.3} {:?}",
+            r.pose,
+            c.join(", "),
+            r.penetration_before_m,
+            r.penetration_after_m,
+            r.warnings
+        );
+    }
     println!("repair {:.0} ms, {:?}", plan.repair_ms, out.timings);
     println!(
         "m={} l={} phase3 its {} stop {}",

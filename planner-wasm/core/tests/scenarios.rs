@@ -49,8 +49,8 @@ fn mocap_scenarios_carry_their_payloads() {
     assert!((beam.model.total_mass() - 100.0).abs() < 1e-9);
     assert_eq!(suitcase.model.capsules.len(), walk.model.capsules.len() + 1);
     // The captured frames between the two key poses are the naturalness reference.
-    assert_eq!(walk.reference_motion.len(), 91);
-    assert!((walk.reference_motion.last().unwrap().0 - 0.75).abs() < 1e-9);
+    assert_eq!(walk.reference_motion.len(), 56);
+    assert!((walk.reference_motion.last().unwrap().0 - walk.spec.duration_s).abs() < 1e-9);
 }
 
 #[test]

@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use crate::collision::SelfCollisionPairs;
-use crate::model::Model;
+use crate::model::{Limb, Model};
 use crate::planner::collision_free::{collision_free, CollisionFreeProblem, SegmentReport};
 use crate::planner::control::{Control, Progress};
 use crate::planner::full_dof::{full_dof, BodyPoint, FullDofProblem, FullDofStats};
@@ -79,6 +79,11 @@ pub struct PlanOutput {
     pub timings: Timings,
     /// True when the run was cancelled (the result is the best so far).
     pub cancelled: bool,
+    /// Limbs whose placement at a key pose was moved onto the previous pose's hold, because the
+    /// two were closer than `HOLD_SNAP_DISTANCE`: (pose, limb, distance moved in m).
+    pub snapped_holds: Vec<(usize, Limb, f64)>,
+    /// Plain-language findings about the problem (segments nothing holds, unmet contacts).
+    pub diagnostics: Vec<String>,
 }
 
 /// Plans the motion through `input.poses`.
@@ -125,6 +130,11 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         }
     }
     let params = input.params;
+    let (consolidated, snapped) = consolidate_holds(model, input.poses, params);
+    let input = &PlanInput {
+        poses: &consolidated,
+        ..*input
+    };
     let mean_t = input.durations.iter().sum::<f64>() / (n - 1) as f64;
     let m = ((mean_t / params.keyframe_spacing_s.max(1e-3)).round() as usize)
         .saturating_sub(1)
@@ -249,6 +259,8 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
             total_ms: t4 - start,
         },
         cancelled: control.cancelled(),
+        diagnostics: diagnose(&schedule, input.durations),
+        snapped_holds: snapped,
         times,
     })
 }
@@ -329,4 +341,106 @@ fn project_onto_contacts(
         }
     }
     out
+}
+
+/// Two placements of a limb at consecutive key poses closer than this (m) are one hold: the later
+/// pose is moved onto the earlier placement (RB-PRM and motion capture place a limb that stays
+/// on a hold a few centimetres apart from pose to pose).
+pub const HOLD_SNAP_DISTANCE: f64 = 0.1;
+
+/// Makes holds consistent across key poses: where a limb is active at poses j and j+1 with
+/// placements less than `HOLD_SNAP_DISTANCE` apart, pose j+1 takes pose j's targets, and inverse
+/// kinematics on that limb's own chain moves the pose onto them.
+fn consolidate_holds(
+    model: &Model,
+    poses: &[RepairedPose],
+    params: &PlanParams,
+) -> (Vec<RepairedPose>, Vec<(usize, Limb, f64)>) {
+    use crate::planner::ik::{solve_ik, IkProblem, PointGoal};
+    let centre =
+        |pts: &[glam::DVec3]| pts.iter().copied().sum::<glam::DVec3>() / pts.len().max(1) as f64;
+    let mut out = poses.to_vec();
+    let mut snapped = vec![];
+    for j in 1..out.len() {
+        let mut goals = vec![];
+        let mut free = vec![false; model.nv()];
+        for c in 0..out[j].contacts.len() {
+            let cur = &out[j].contacts[c];
+            let Some(prev) = out[j - 1]
+                .contacts
+                .iter()
+                .find(|p| p.effector == cur.effector)
+            else {
+                continue;
+            };
+            let d = centre(&prev.points).distance(centre(&cur.points));
+            if d == 0.0 || d >= HOLD_SNAP_DISTANCE {
+                continue;
+            }
+            let (points, normal) = (prev.points.clone(), prev.normal);
+            let ee = &model.end_effectors[cur.effector];
+            let fr = &model.frames[ee.frame];
+            for (k, cp) in ee.contact_points.iter().enumerate() {
+                goals.push(PointGoal {
+                    joint: fr.joint,
+                    local: fr.placement.transform_point3(*cp),
+                    target: points[k],
+                    weight: params.repair.contact_weight,
+                });
+            }
+            for &q in &ee.chain {
+                free[q] = !model
+                    .end_effectors
+                    .iter()
+                    .any(|o| o.name != ee.name && o.chain.contains(&q));
+            }
+            snapped.push((j, ee.limb, d));
+            let cur = &mut out[j].contacts[c];
+            cur.points = points;
+            cur.normal = normal;
+        }
+        if goals.is_empty() {
+            continue;
+        }
+        // The other held limbs of this pose must stay where they are.
+        for c in &out[j].contacts {
+            let ee = &model.end_effectors[c.effector];
+            if free[*ee.chain.last().unwrap_or(&0)] {
+                continue;
+            }
+            let fr = &model.frames[ee.frame];
+            for (k, cp) in ee.contact_points.iter().enumerate() {
+                goals.push(PointGoal {
+                    joint: fr.joint,
+                    local: fr.placement.transform_point3(*cp),
+                    target: c.points[k],
+                    weight: params.repair.contact_weight,
+                });
+            }
+        }
+        let mut problem = IkProblem::new(model, &out[j].q);
+        problem.regularization = PROJECTION_REGULARIZATION;
+        problem.points = goals;
+        problem.free = free;
+        if let Ok(r) = solve_ik(&problem, &out[j].q, &params.repair.ik) {
+            out[j].q = r.q;
+        }
+    }
+    (out, snapped)
+}
+
+/// Findings a user should read before trusting the plan: segments where no contact is held
+/// (every limb moves, so the body would be in flight and cannot balance).
+fn diagnose(schedule: &ContactSchedule, durations: &[f64]) -> Vec<String> {
+    let mut d = vec![];
+    for (j, held) in schedule.segment_held.iter().enumerate() {
+        if held.is_empty() {
+            d.push(format!(
+                "segment {j} (key poses {j} to {}): no limb keeps its contact, so the character is unsupported for {:.2} s and cannot balance there; add a key pose in which some limb stays on its hold",
+                j + 1,
+                durations.get(j).copied().unwrap_or(0.0)
+            ));
+        }
+    }
+    d
 }
