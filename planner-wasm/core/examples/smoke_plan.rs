@@ -30,6 +30,9 @@ fn main() {
     };
     let plan = plan_scenario(&sc, &spec.params, &control).unwrap_or_else(|e| panic!("{e}"));
     let out = &plan.output;
+    if std::env::var("JUMPS").is_ok() {
+        pose_jumps(&sc.model, &plan.repaired);
+    }
     for w in plan.repaired.windows(2) {
         for a in &w[0].contacts {
             if let Some(b) = w[1].contacts.iter().find(|b| b.limb == a.limb) {
@@ -108,4 +111,15 @@ fn worst(name: &str, v: &[f64], t: &[f64]) {
         .enumerate()
         .fold((0, 0.0), |a, (i, x)| if *x > a.1 { (i, *x) } else { a });
     println!("{name}: worst {x:.4} at frame {i} (t = {:.3})", t[i]);
+}
+
+#[allow(dead_code)]
+fn pose_jumps(model: &poise_core::Model, poses: &[poise_core::planner::problem::RepairedPose]) {
+    for (j, w) in poses.windows(2).enumerate() {
+        let mut d: Vec<(f64, &str)> = (0..model.nv())
+            .map(|c| ((w[1].q[c] - w[0].q[c]).abs(), model.joints[c].name.as_str()))
+            .collect();
+        d.sort_by(|a, b| b.0.total_cmp(&a.0));
+        println!("segment {j}: {:?}", &d[..3]);
+    }
 }

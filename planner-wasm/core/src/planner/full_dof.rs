@@ -104,6 +104,11 @@ pub struct FullDofSettings {
     /// Friction-pyramid edges per contact point.
     pub pyramid_edges: usize,
     pub max_iterations: usize,
+    /// Cost samples per keyframe interval, evenly spaced from its start (0: the output frames
+    /// and interval midpoints instead). Metrics are always measured at every output frame.
+    pub samples_per_interval: usize,
+    /// Correction pairs of L-BFGS.
+    pub memory: usize,
     /// Stop early once the worst sample's force residual is below this fraction of body
     /// weight, slip below `stop_slip` and penetration below `stop_penetration`.
     pub stop_force_residual: f64,
@@ -129,6 +134,8 @@ impl Default for FullDofSettings {
             friction: 0.8,
             pyramid_edges: 4,
             max_iterations: 300,
+            samples_per_interval: 0,
+            memory: 20,
             stop_force_residual: 0.004,
             stop_slip: 0.001,
             stop_penetration: 0.0005,
@@ -343,11 +350,24 @@ impl<'p, 'a> Objective<'p, 'a> {
                 HermiteWeights::at(s, initial.times[k + 1] - initial.times[k]),
             ));
         };
-        for &t in p.sample_times {
-            push(t);
-        }
-        for k in 0..l - 1 {
-            push(initial.times[k] + 0.5 * (initial.times[k + 1] - initial.times[k]));
+        if settings.samples_per_interval == 0 {
+            for &t in p.sample_times {
+                push(t);
+            }
+            for k in 0..l - 1 {
+                push(initial.times[k] + 0.5 * (initial.times[k + 1] - initial.times[k]));
+            }
+        } else {
+            let n = settings.samples_per_interval;
+            for k in 0..l - 1 {
+                let h = initial.times[k + 1] - initial.times[k];
+                for i in 0..n {
+                    let s = i as f64 / n as f64;
+                    samples[k].push((s, HermiteWeights::at(s, h)));
+                }
+            }
+            let h = initial.times[l - 1] - initial.times[l - 2];
+            samples[l - 2].push((1.0, HermiteWeights::at(1.0, h)));
         }
         for v in &mut samples {
             v.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -863,22 +883,43 @@ pub fn full_dof(
     let last = Cell::new(FullDofStats::default());
     let lb = LbfgsbSettings {
         max_iterations: settings.max_iterations,
-        memory: 10,
+        memory: settings.memory,
         ..Default::default()
     };
+    // The optimiser sees velocities times the mean keyframe spacing, so that every keyframe
+    // variable is in units of position (rad or m) and L-BFGS's scalar initial Hessian fits them.
+    let spacing =
+        (initial.times[initial.len() - 1] - initial.times[0]) / (initial.len() - 1) as f64;
+    let scale: Vec<f64> = (0..n)
+        .map(|v| match obj.vars.owners.get(v) {
+            Some((_, Slot::Velocity, _)) => 1.0 / spacing,
+            _ => 1.0,
+        })
+        .collect();
+    let to_opt = |x: &mut [f64]| x.iter_mut().zip(&scale).for_each(|(v, s)| *v /= s);
+    to_opt(&mut x);
+    to_opt(&mut lower);
+    to_opt(&mut upper);
+    let mut xp = vec![0.0; n];
     let report = minimize(
         &mut x,
         &lower,
         &upper,
         &lb,
         |x, g| {
+            for v in 0..n {
+                xp[v] = x[v] * scale[v];
+            }
             let (c, s) = match settings.gradient {
-                Gradient::Analytic => obj.evaluate(x, Some(g)),
+                Gradient::Analytic => obj.evaluate(&xp, Some(g)),
                 Gradient::Numerical => {
-                    let c = obj.numerical_gradient(x, g);
-                    (c, obj.evaluate(x, None).1)
+                    let c = obj.numerical_gradient(&xp, g);
+                    (c, obj.evaluate(&xp, None).1)
                 }
             };
+            for v in 0..n {
+                g[v] *= scale[v];
+            }
             last.set(s);
             c
         },
@@ -906,6 +947,7 @@ pub fn full_dof(
             }
         },
     );
+    x.iter_mut().zip(&scale).for_each(|(v, s)| *v *= s);
     let mut trajectory = initial.clone();
     obj.vars.scatter(&x[..obj.vars.len()], &mut trajectory);
     let (_, stats) = obj.evaluate(&x, None);

@@ -269,6 +269,10 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
 /// weighted `RepairSettings::contact_weight` per metre.
 const PROJECTION_REGULARIZATION: f64 = 0.05;
 
+/// A projection whose contact points end farther than this from their targets (m) retries with
+/// the whole body free.
+const PROJECTION_TOLERANCE: f64 = 0.005;
+
 /// Joint-space interpolation between two poses that share a hold moves the held limb off it.
 /// Each interior keyframe is moved, by inverse kinematics regularised towards the interpolated
 /// configuration, so that the segment's held contact points sit on their targets; keyframe
@@ -325,8 +329,23 @@ fn project_onto_contacts(
             max_reanchors: 0,
             ..params.repair.ik
         };
-        match solve_ik(&problem, q, &settings) {
-            Ok(r) if r.max_point_error.is_finite() => r.q,
+        let limb_only = solve_ik(&problem, q, &settings);
+        if let Ok(r) = &limb_only {
+            if r.max_point_error <= PROJECTION_TOLERANCE {
+                return r.q.clone();
+            }
+        }
+        // The held limbs cannot reach on their own: let the whole body move as well.
+        problem.free = vec![true; nv];
+        match (solve_ik(&problem, q, &settings), limb_only) {
+            (Ok(a), Ok(b)) => {
+                if a.max_point_error < b.max_point_error {
+                    a.q
+                } else {
+                    b.q
+                }
+            }
+            (Ok(a), Err(_)) | (Err(_), Ok(a)) => a.q,
             _ => q.to_vec(),
         }
     });
