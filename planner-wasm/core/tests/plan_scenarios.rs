@@ -1,0 +1,88 @@
+//! The whole pipeline on real inputs: repair, the three phases and the metrics, measured
+//! independently of the optimisers' own costs.
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use poise_core::planner::control::{Control, Progress};
+use poise_core::planner::pipeline::{plan_scenario, ScenarioPlan};
+use poise_core::scenario::{load_scenario, parse_scenario, LoadedScenario};
+use poise_core::Error;
+
+fn load(name: &str) -> LoadedScenario {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../public/scenarios");
+    let file = format!("{name}.json");
+    let spec = parse_scenario(&std::fs::read_to_string(dir.join(&file)).unwrap(), &file).unwrap();
+    load_scenario(&spec, &|p: &str| {
+        std::fs::read(dir.join(p)).map_err(|e| Error::new(p, "", e.to_string()))
+    })
+    .unwrap()
+}
+
+fn plan(sc: &LoadedScenario, params: &poise_core::planner::params::PlanParams) -> ScenarioPlan {
+    let cancel = AtomicBool::new(false);
+    let now = || 0.0;
+    let progress = |_p: Progress| {};
+    let control = Control {
+        now: &now,
+        deadline_ms: f64::INFINITY,
+        cancel: &cancel,
+        progress: &progress,
+    };
+    plan_scenario(sc, params, &control).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn walking_comes_out_balanced_with_pushing_forces_inside_their_cones() {
+    let sc = load("walk");
+    let out = plan(&sc, &sc.spec.params).output;
+    let (init, fin) = (&out.initial.summary, &out.final_.summary);
+    assert_eq!(out.times.len(), 64);
+    // Phase 1 interpolation is not balanced; phase 3 makes it so.
+    assert!(init.rms_force_residual_pct_weight > 4.0, "{init:?}");
+    assert!(fin.rms_force_residual_pct_weight < 1.5, "{fin:?}");
+    assert!(fin.max_force_residual_pct_weight < 4.0, "{fin:?}");
+    assert!(fin.max_moment_residual_nm < 6.0, "{fin:?}");
+    assert_eq!((fin.friction_cone_violations, fin.pull_violations), (0, 0));
+    assert!(fin.max_contact_slip_m < 0.01, "{fin:?}");
+    // The stance foot carries the weight in the middle of the step.
+    let mid = &out.final_.contacts[32];
+    let fz: f64 = mid.forces.iter().map(|f| f.z).sum();
+    let weight = sc.model.total_mass() * 9.81;
+    assert!((fz - weight).abs() < 0.1 * weight, "{fz} N of {weight} N");
+    assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
+}
+
+#[test]
+fn a_motion_without_any_support_ends_with_a_diagnosis() {
+    // Lift both feet off between the two key poses: every limb moves, nothing can hold the body.
+    let mut sc = load("walk");
+    sc.poses[1].q[2] += 0.5;
+    let out = plan(&sc, &sc.spec.params).output;
+    assert!(
+        out.diagnostics
+            .iter()
+            .any(|d| d.contains("segment 0") && d.contains("cannot balance")),
+        "{:?}",
+        out.diagnostics
+    );
+    assert!(
+        out.final_.summary.max_force_residual_pct_weight > 50.0,
+        "no support means no balance"
+    );
+}
+
+#[test]
+fn the_same_seed_gives_the_same_plan_on_one_thread_and_on_many() {
+    let sc = load("walk");
+    let mut params = sc.spec.params.clone();
+    params.full_dof.max_iterations = 20;
+    let a = plan(&sc, &params).output;
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let b = one.install(|| plan(&sc, &params).output);
+    assert_eq!(a.samples, b.samples, "bitwise identical frames");
+    assert_eq!(a.final_.per_frame, b.final_.per_frame);
+}
