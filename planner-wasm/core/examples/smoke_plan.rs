@@ -30,6 +30,9 @@ fn main() {
     };
     let plan = plan_scenario(&sc, &spec.params, &control).unwrap_or_else(|e| panic!("{e}"));
     let out = &plan.output;
+    if std::env::var("SEGMENTS").is_ok() {
+        per_segment(out, &sc.durations, &plan.repaired);
+    }
     if std::env::var("JUMPS").is_ok() {
         pose_jumps(&sc.model, &plan.repaired);
     }
@@ -121,5 +124,40 @@ fn pose_jumps(model: &poise_core::Model, poses: &[poise_core::planner::problem::
             .collect();
         d.sort_by(|a, b| b.0.total_cmp(&a.0));
         println!("segment {j}: {:?}", &d[..3]);
+    }
+}
+
+#[allow(dead_code)]
+fn per_segment(
+    out: &poise_core::planner::plan::PlanOutput,
+    durations: &[f64],
+    repaired: &[poise_core::planner::problem::RepairedPose],
+) {
+    let mut t0 = 0.0;
+    for (j, d) in durations.iter().enumerate() {
+        let idx: Vec<usize> = (0..out.times.len())
+            .filter(|&f| out.times[f] >= t0 && out.times[f] <= t0 + d)
+            .collect();
+        let m = idx
+            .iter()
+            .map(|&f| out.final_.per_frame.force_residual_pct_weight[f])
+            .fold(0.0, f64::max);
+        let i = idx
+            .iter()
+            .map(|&f| out.initial.per_frame.force_residual_pct_weight[f])
+            .fold(0.0, f64::max);
+        let held: Vec<String> = repaired[j]
+            .contacts
+            .iter()
+            .filter(|a| {
+                repaired[j + 1]
+                    .contacts
+                    .iter()
+                    .any(|b| b.effector == a.effector && b.points[0].distance(a.points[0]) < 0.02)
+            })
+            .map(|a| format!("{:?}", a.limb))
+            .collect();
+        println!("segment {j}: residual initial {i:.1}% final {m:.1}%  held {held:?}");
+        t0 += d;
     }
 }

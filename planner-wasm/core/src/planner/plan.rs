@@ -304,27 +304,17 @@ fn project_onto_contacts(
         problem.regularization = PROJECTION_REGULARIZATION;
         problem.free = vec![false; nv];
         for h in held {
-            let ee = &model.end_effectors[schedule.points[h.point].effector];
-            for &c in &ee.chain {
-                let shared = model
-                    .end_effectors
-                    .iter()
-                    .any(|o| o.name != ee.name && o.chain.contains(&c));
-                problem.free[c] = !shared;
+            let bp = schedule.points[h.point];
+            problem.points.push(PointGoal {
+                joint: bp.joint,
+                local: bp.local,
+                target: h.target,
+                weight: params.repair.contact_weight,
+            });
+            for c in own_chain(model, bp.effector) {
+                problem.free[c] = true;
             }
         }
-        problem.points = held
-            .iter()
-            .map(|h| {
-                let bp = schedule.points[h.point];
-                PointGoal {
-                    joint: bp.joint,
-                    local: bp.local,
-                    target: h.target,
-                    weight: params.repair.contact_weight,
-                }
-            })
-            .collect();
         let settings = crate::planner::ik::IkSettings {
             max_reanchors: 0,
             ..params.repair.ik
@@ -375,7 +365,7 @@ fn consolidate_holds(
     poses: &[RepairedPose],
     params: &PlanParams,
 ) -> (Vec<RepairedPose>, Vec<(usize, Limb, f64)>) {
-    use crate::planner::ik::{solve_ik, IkProblem, PointGoal};
+    use crate::planner::ik::{solve_ik, IkProblem};
     let centre =
         |pts: &[glam::DVec3]| pts.iter().copied().sum::<glam::DVec3>() / pts.len().max(1) as f64;
     let mut out = poses.to_vec();
@@ -397,23 +387,16 @@ fn consolidate_holds(
                 continue;
             }
             let (points, normal) = (prev.points.clone(), prev.normal);
-            let ee = &model.end_effectors[cur.effector];
-            let fr = &model.frames[ee.frame];
-            for (k, cp) in ee.contact_points.iter().enumerate() {
-                goals.push(PointGoal {
-                    joint: fr.joint,
-                    local: fr.placement.transform_point3(*cp),
-                    target: points[k],
-                    weight: params.repair.contact_weight,
-                });
+            goals.extend(limb_goals(
+                model,
+                cur.effector,
+                &points,
+                params.repair.contact_weight,
+            ));
+            for q in own_chain(model, cur.effector) {
+                free[q] = true;
             }
-            for &q in &ee.chain {
-                free[q] = !model
-                    .end_effectors
-                    .iter()
-                    .any(|o| o.name != ee.name && o.chain.contains(&q));
-            }
-            snapped.push((j, ee.limb, d));
+            snapped.push((j, model.end_effectors[cur.effector].limb, d));
             let cur = &mut out[j].contacts[c];
             cur.points = points;
             cur.normal = normal;
@@ -421,22 +404,7 @@ fn consolidate_holds(
         if goals.is_empty() {
             continue;
         }
-        // The other held limbs of this pose must stay where they are.
-        for c in &out[j].contacts {
-            let ee = &model.end_effectors[c.effector];
-            if free[*ee.chain.last().unwrap_or(&0)] {
-                continue;
-            }
-            let fr = &model.frames[ee.frame];
-            for (k, cp) in ee.contact_points.iter().enumerate() {
-                goals.push(PointGoal {
-                    joint: fr.joint,
-                    local: fr.placement.transform_point3(*cp),
-                    target: c.points[k],
-                    weight: params.repair.contact_weight,
-                });
-            }
-        }
+        // Only the snapped limbs' own joints move, so the other contacts stay where they are.
         let mut problem = IkProblem::new(model, &out[j].q);
         problem.regularization = PROJECTION_REGULARIZATION;
         problem.points = goals;
@@ -462,4 +430,37 @@ fn diagnose(schedule: &ContactSchedule, durations: &[f64]) -> Vec<String> {
         }
     }
     d
+}
+
+/// The joints of an effector's chain that no other effector's chain shares (the leg, the arm
+/// without the spine).
+fn own_chain(model: &Model, effector: usize) -> impl Iterator<Item = usize> + '_ {
+    let ee = &model.end_effectors[effector];
+    ee.chain.iter().copied().filter(move |&q| {
+        !model
+            .end_effectors
+            .iter()
+            .enumerate()
+            .any(|(o, other)| o != effector && other.chain.contains(&q))
+    })
+}
+
+/// Inverse-kinematics goals putting an effector's contact points on `targets` (world, m).
+fn limb_goals<'a>(
+    model: &'a Model,
+    effector: usize,
+    targets: &'a [glam::DVec3],
+    weight: f64,
+) -> impl Iterator<Item = crate::planner::ik::PointGoal> + 'a {
+    let ee = &model.end_effectors[effector];
+    let fr = &model.frames[ee.frame];
+    ee.contact_points
+        .iter()
+        .zip(targets)
+        .map(move |(cp, t)| crate::planner::ik::PointGoal {
+            joint: fr.joint,
+            local: fr.placement.transform_point3(*cp),
+            target: *t,
+            weight,
+        })
 }
