@@ -16,7 +16,6 @@ pub mod contact_detection;
 pub mod contact_forces;
 pub mod control;
 pub mod display;
-pub mod euler_branches;
 pub mod full_dof;
 pub mod ik;
 pub mod keyframe_vars;

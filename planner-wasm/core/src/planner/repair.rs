@@ -5,8 +5,7 @@
 //! between poses, files without contact information. [`repair`] turns each input pose into a
 //! [`RepairedPose`] and reports every change in a [`PoseRepair`]:
 //!
-//! 1. **Unwrap.** Each three-axis joint takes the one of its two Euler solutions nearest the
-//!    previous pose (`euler_branches`); then every revolute joint (the root rotations included) is shifted by the multiple
+//! 1. **Unwrap.** Every revolute joint (the root rotations included) is shifted by the multiple
 //!    of 2π that brings it nearest the previous pose's (unwrapped) value; in the first pose, the
 //!    multiple that brings it into (or nearest) its joint range, when that lowers the violation.
 //! 2. **Contacts.** Per limb with an end-effector: active when stated active, or, when the input
@@ -27,7 +26,7 @@
 //!    `penetration_weight`, clearance `penetration_margin`) except those on the end bodies of the
 //!    active limbs, while staying close to the unwrapped input (weight `regularization`). Joint
 //!    bounds are the model limits widened to include the input value (see `IkProblem::new`).
-//! 5. **Report.** Per pose: the Euler-branch switches (`euler_branches`) and unwrap shifts, per limb what was stated, detected, dropped, how far
+//! 5. **Report.** Per pose: the unwrap shifts, per limb what was stated, detected, dropped, how far
 //!    the patch was from its target before and after, the worst non-contact penetration before and
 //!    after, the largest joint change, and warnings (a contact the IK could not meet within
 //!    `contact_tolerance` is a warning, not an error).
@@ -45,7 +44,6 @@ use crate::collision::{CapsuleSceneQuery, WorldCapsule};
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::{JointKind, Limb, Model};
-use crate::planner::euler_branches::{choose_branches, euler_chains};
 use crate::planner::ik::{solve_ik, IkProblem, IkSettings, PenetrationGoal, PointGoal};
 use crate::planner::problem::{ContactRepair, ContactTarget, KeyPose, PoseRepair, RepairedPose};
 use crate::scene::Scene;
@@ -342,15 +340,9 @@ pub fn repair(
     let mut out_poses = Vec::with_capacity(poses.len());
     let mut reports = Vec::with_capacity(poses.len());
     let mut prev_unwrapped: Option<Vec<f64>> = None;
-    let chains = euler_chains(model);
     for (pi, pose) in poses.iter().enumerate() {
         // 1. Unwrap.
         let mut q = pose.q.clone();
-        let branches = if settings.unwrap {
-            choose_branches(model, &chains, &mut q, prev_unwrapped.as_deref())
-        } else {
-            Vec::new()
-        };
         let shifts = if settings.unwrap {
             unwrap_angles(model, &mut q, prev_unwrapped.as_deref())
         } else {
@@ -628,22 +620,9 @@ pub fn repair(
             .fold(0.0, f64::max);
         reports.push(PoseRepair {
             pose: pi,
-            unwrapped: branches
+            unwrapped: shifts
                 .iter()
-                .map(|k| {
-                    (
-                        format!(
-                            "{} (other Euler solution of its 3-axis joint)",
-                            model.joints[*k].name
-                        ),
-                        std::f64::consts::PI,
-                    )
-                })
-                .chain(
-                    shifts
-                        .iter()
-                        .map(|(k, s)| (model.joints[*k].name.clone(), *s)),
-                )
+                .map(|(k, s)| (model.joints[*k].name.clone(), *s))
                 .collect(),
             contacts,
             penetration_before_m: pen_before,
