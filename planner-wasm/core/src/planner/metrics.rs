@@ -56,7 +56,10 @@ pub struct SummaryMetrics {
     pub max_self_penetration_m: f64,
     pub max_force_residual_pct_weight: f64,
     pub rms_force_residual_pct_weight: f64,
+    /// Serialized with the unit's capital N ("max_moment_residual_Nm"), the key of result.json.
+    #[serde(rename = "max_moment_residual_Nm")]
     pub max_moment_residual_nm: f64,
+    #[serde(rename = "rms_moment_residual_Nm")]
     pub rms_moment_residual_nm: f64,
     pub max_contact_slip_m: f64,
     pub friction_cone_violations: usize,

@@ -7,6 +7,7 @@
 //! - `full_dof`: phase 3, full-DOF optimisation of joints and contact forces;
 //! - `schedule`: which contacts are held where, what moves in each segment;
 //! - `metrics`: per-frame quality measured independently of the optimisers;
+//! - `naturalness`: distance of a trajectory from captured motion (mocap scenarios);
 //! - `plan`: the pipeline; `params`: its parameters; `problem`: its input types;
 //! - `repair`: input repair of key poses (unwrap, contacts onto surfaces, push out), with `ik`;
 //! - `control`: time budget, cancellation and progress.
@@ -21,6 +22,7 @@ pub mod ik;
 pub mod keyframe_vars;
 pub mod metrics;
 pub mod min_jerk;
+pub mod naturalness;
 pub mod params;
 pub mod pipeline;
 pub mod plan;
