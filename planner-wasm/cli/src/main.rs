@@ -1,10 +1,15 @@
 //! `poise`: the command line of the Poise planner. Each subcommand is one variant of [`Command`]
 //! and one module with an `Args` struct and a `run` function.
 
+mod bench;
 mod bench_collision;
 mod bench_kernels;
 mod fixtures;
+mod plan;
+mod planning;
+mod progress;
 mod report;
+mod scenarios;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -24,6 +29,12 @@ enum Command {
     BenchKernels(bench_kernels::Args),
     /// Time capsule-vs-scene queries on the ITOMP truck and dodge scenes.
     BenchCollision(bench_collision::Args),
+    /// List the built-in scenarios.
+    Scenarios(scenarios::Args),
+    /// Plan a scenario and write result.json, model.urdf, motion.csv/.bvh/.glb, scene.obj.
+    Plan(plan::Args),
+    /// Plan scenarios with both solvers and several thread counts; tables and JSON.
+    Bench(bench::Args),
 }
 
 /// What a subcommand returns: a message for stderr on failure.
@@ -37,6 +48,9 @@ fn main() -> ExitCode {
         }
         Command::BenchKernels(args) => bench_kernels::run(&args),
         Command::BenchCollision(args) => bench_collision::run(&args),
+        Command::Scenarios(args) => scenarios::run(&args),
+        Command::Plan(args) => plan::run(&args),
+        Command::Bench(args) => bench::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
