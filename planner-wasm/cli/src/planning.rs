@@ -197,6 +197,11 @@ pub fn result_value(sc: &LoadedScenario, run: &Run) -> Value {
     obj.insert("wall_ms".into(), json!(run.wall_ms));
     obj.insert("time_budget_s".into(), json!(run.params.time_budget_s));
     obj.insert("diagnostics".into(), json!(run.plan.output.diagnostics));
+    // Where the final trajectory's pieces join (its accelerations may jump there).
+    obj.insert(
+        "keyframe_times".into(),
+        json!(run.plan.output.final_.trajectory.times),
+    );
     obj.insert(
         "naturalness".into(),
         match &run.naturalness {
