@@ -40,6 +40,15 @@ if [ ! -d node_modules ] || [ package.json -nt node_modules/.package-lock.json ]
   if [ -f package-lock.json ]; then npm ci --no-audit --no-fund; else npm install --no-audit --no-fund; fi
 fi
 
+# Pinocchio (PyPI "pin", binary wheels, about 15 s) for the CLI's independent balance-residual check
+# (scripts/check_residual_pinocchio.py, run by planner-wasm/cli/tests/plan.rs). Optional: without
+# python3 the test says "skipped: pinocchio not installed".
+PIN_VERSION=4.1.0
+if command -v python3 >/dev/null && ! python3 -c "import pinocchio" 2>/dev/null; then
+  say "installing Pinocchio $PIN_VERSION (pip install pin)"
+  python3 -m pip install --quiet "pin==$PIN_VERSION" || say "could not install Pinocchio; its check will be skipped"
+fi
+
 if [ "${1:-}" = "--browser" ] && [ ! -x /usr/bin/chromium ]; then
   say "installing Debian's Chromium for the browser tests"
   SUDO=""; [ "$(id -u)" = 0 ] || SUDO=sudo
