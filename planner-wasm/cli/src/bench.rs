@@ -277,7 +277,7 @@ fn print_runs(records: &[Value]) {
             f(&m["max_moment_residual_Nm"]),
             opt(&nat["rms_joint_error_deg"], 2),
             opt(&nat["rms_com_error_cm"], 2),
-            opt(&r["paper_table1"]["speedup"], 0),
+            opt(&r["paper_table1"]["speedup"], 1),
         );
     }
     let nat: Vec<&Value> = records
