@@ -294,10 +294,13 @@ struct Objective<'p, 'a> {
     torque_scale: Vec<f64>,
     /// Scratch workspaces reused across evaluations (one per concurrent task).
     pool: std::sync::Mutex<Vec<Work>>,
+    /// The parallel tasks: (interval, range of its samples).
+    tasks: Vec<(usize, std::ops::Range<usize>)>,
 }
 
-/// Intervals per parallel task: a fixed number, so the split does not depend on the threads.
-const INTERVALS_PER_TASK: usize = 4;
+/// Samples per parallel task at most: a fixed split, so the result does not depend on the
+/// thread count (partial sums are added in task order).
+const SAMPLES_PER_TASK: usize = 12;
 
 struct Work {
     data: Data,
@@ -374,6 +377,15 @@ impl<'p, 'a> Objective<'p, 'a> {
             v.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-9);
         }
         let sample_count = samples.iter().map(Vec::len).sum();
+        let tasks = samples
+            .iter()
+            .enumerate()
+            .flat_map(|(k, v)| {
+                (0..v.len())
+                    .step_by(SAMPLES_PER_TASK)
+                    .map(move |a| (k, a..(a + SAMPLES_PER_TASK).min(v.len())))
+            })
+            .collect();
         let mut key_weight = vec![settings.deviation_weight; l];
         for &k in p.key_keyframes {
             key_weight[k] = settings.key_pose_weight;
@@ -403,6 +415,7 @@ impl<'p, 'a> Objective<'p, 'a> {
             weight: model.total_mass() * model.gravity.length(),
             torque_scale,
             pool: std::sync::Mutex::new(vec![]),
+            tasks,
         }
     }
 
@@ -453,9 +466,16 @@ impl<'p, 'a> Objective<'p, 'a> {
         f * self.weight
     }
 
-    /// Cost and (optionally) gradient blocks of interval k. `x` must already be scattered into
-    /// `w.traj`.
-    fn interval(&self, x: &[f64], k: usize, w: &mut Work, want_grad: bool) -> IntervalOut {
+    /// Cost and (optionally) gradient blocks of the samples `part` of interval k. `x` must
+    /// already be scattered into `w.traj` for keyframes k and k + 1.
+    fn interval(
+        &self,
+        x: &[f64],
+        k: usize,
+        part: std::ops::Range<usize>,
+        w: &mut Work,
+        want_grad: bool,
+    ) -> IntervalOut {
         let p = self.p;
         let model = p.model;
         let nv = model.nv();
@@ -491,7 +511,7 @@ impl<'p, 'a> Objective<'p, 'a> {
         );
         let t0 = w.traj.times[k];
         let h = w.traj.times[k + 1] - t0;
-        for (s, hw) in &self.samples[k] {
+        for (s, hw) in &self.samples[k][part] {
             w.traj
                 .eval_into(t0 + s * h, &mut w.q, &mut w.qd, &mut w.qdd);
             w.contacts.clear();
@@ -644,26 +664,20 @@ impl<'p, 'a> Objective<'p, 'a> {
         let nv = self.p.model.nv();
         let l = self.base.len();
         let want = grad.is_some();
-        let chunks: Vec<usize> = (0..(l - 1).div_ceil(INTERVALS_PER_TASK)).collect();
-        let outs: Vec<IntervalOut> = par_map(&chunks, |&c| {
+        let outs: Vec<(usize, IntervalOut)> = par_map(&self.tasks, |(k, part)| {
             let mut w = self.take();
-            let range = c * INTERVALS_PER_TASK..((c + 1) * INTERVALS_PER_TASK).min(l - 1);
-            self.vars
-                .scatter_keyframes(x, &mut w.traj, range.start, range.end);
-            let outs: Vec<IntervalOut> = range.map(|k| self.interval(x, k, &mut w, want)).collect();
+            self.vars.scatter_keyframes(x, &mut w.traj, *k, k + 1);
+            let out = self.interval(x, *k, part.clone(), &mut w, want);
             self.put(w);
-            outs
-        })
-        .into_iter()
-        .flatten()
-        .collect();
+            (*k, out)
+        });
         let mut cost = 0.0;
         let mut stats = FullDofStats::default();
         let mut grad = grad;
         if let Some(g) = grad.as_deref_mut() {
             g.iter_mut().for_each(|v| *v = 0.0);
         }
-        for (k, o) in outs.iter().enumerate() {
+        for &(k, ref o) in &outs {
             cost += o.cost;
             stats.merge(&o.stats);
             if let Some(g) = grad.as_deref_mut() {
@@ -752,7 +766,7 @@ impl<'p, 'a> Objective<'p, 'a> {
                 .into_iter()
                 .flatten()
             {
-                cost += self.interval(x, k, w, false).cost;
+                cost += self.interval(x, k, 0..self.samples[k].len(), w, false).cost;
             }
             if slot == Slot::Position {
                 let d = x[v] - self.reference[i * nv + c];
@@ -760,7 +774,7 @@ impl<'p, 'a> Objective<'p, 'a> {
             }
         } else {
             for &k in &self.forces.intervals_of[v - self.vars.len()] {
-                cost += self.interval(x, k, w, false).cost;
+                cost += self.interval(x, k, 0..self.samples[k].len(), w, false).cost;
             }
         }
         cost
