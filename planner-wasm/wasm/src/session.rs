@@ -9,15 +9,24 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 use js_sys::{Float64Array, Object, Reflect, Uint32Array, Uint8Array};
+use poise_core::algorithm::kinematics::{forward_kinematics, frame_placement};
+use poise_core::data::Data;
 use poise_core::io::result_json::{result_json, RunMeta};
+use poise_core::io::{
+    motion_bvh::motion_bvh, motion_csv::motion_csv, motion_glb::motion_glb,
+    urdf_export::export_urdf,
+};
 use poise_core::model::Limb;
 use poise_core::planner::control::{Control, Progress};
 use poise_core::planner::display::display_frames;
+use poise_core::planner::metrics::FrameContacts;
 use poise_core::planner::params::{PlanParams, Solver};
 use poise_core::planner::pipeline::{plan_scenario, ScenarioPlan};
 use poise_core::planner::plan::Snapshot;
-use poise_core::planner::problem::{KeyPose, LimbContact};
+use poise_core::planner::problem::{KeyPose, LimbContact, PoseRepair};
+use poise_core::planner::repair::repair;
 use poise_core::scenario::{load_scenario, parse_scenario, LoadedScenario, ScenarioSpec};
+use poise_core::scene::{PartKind, PieceShape};
 use poise_core::Error;
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
@@ -64,9 +73,14 @@ struct PageKeyPose {
 #[derive(Serialize, Deserialize)]
 struct PageContact {
     limb: Limb,
-    /// `null`: detect.
+    /// `null`: detect. `keyPoses` never returns `null`: it reports what detection decided, with
+    /// `detected: true`.
     active: Option<bool>,
     position: Option<[f64; 3]>,
+    /// True when the input did not state this contact and `active` is what detection found
+    /// (output only; on input, send `active: null` to have it detected again).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    detected: bool,
 }
 
 struct Job {
@@ -81,6 +95,8 @@ pub struct Session {
     sc: Arc<LoadedScenario>,
     job: Option<Arc<Job>>,
     last: Option<ScenarioPlan>,
+    /// result.json of `last`.
+    last_result: String,
     params: PlanParams,
 }
 
@@ -112,6 +128,7 @@ impl Session {
             sc: Arc::new(sc),
             job: None,
             last: None,
+            last_result: String::new(),
             params,
         })
     }
@@ -146,10 +163,20 @@ impl Session {
         .to_string()
     }
 
-    /// The key poses (JSON list of `{q, contacts, duration}`).
+    /// The key poses (JSON list of `{q, contacts, duration}`). Every limb with an end-effector
+    /// is listed: stated contacts as stated, the others with what detection (the repair's rule)
+    /// decides for them and `detected: true`.
     #[wasm_bindgen(js_name = keyPoses)]
     pub fn key_poses(&self) -> String {
         let n = self.sc.poses.len();
+        let decided = repair(
+            &self.sc.model,
+            &self.sc.scene,
+            &self.sc.poses,
+            &self.params.repair,
+        )
+        .map(|(_, reports)| reports)
+        .ok();
         let v: Vec<PageKeyPose> = self
             .sc
             .poses
@@ -157,15 +184,7 @@ impl Session {
             .enumerate()
             .map(|(i, p)| PageKeyPose {
                 q: p.q.clone(),
-                contacts: p
-                    .contacts
-                    .iter()
-                    .map(|c| PageContact {
-                        limb: c.limb,
-                        active: c.active,
-                        position: c.stated.map(|s| s.to_array()),
-                    })
-                    .collect(),
+                contacts: self.page_contacts(p, decided.as_ref().and_then(|r| r.get(i))),
                 duration: if i + 1 < n { self.sc.durations[i] } else { 0.0 },
             })
             .collect();
@@ -231,19 +250,118 @@ impl Session {
     }
 
     /// The scene's triangles for display: `{positions: Float64Array (V × 3, m, world z-up),
-    /// indices: Uint32Array (T × 3)}`.
+    /// indices: Uint32Array (T × 3), groundZ: number | null}`. Half-spaces are left out of the
+    /// triangles (their display square is 100 m wide); a horizontal one (a floor) is reported as
+    /// `groundZ`, the height of its surface (m).
     #[wasm_bindgen(js_name = sceneMesh)]
     pub fn scene_mesh(&self) -> Object {
         let (mut pos, mut idx) = (vec![], vec![]);
         for part in self.sc.scene.parts() {
+            if part.kind == PartKind::HalfSpace {
+                continue;
+            }
             let base = (pos.len() / 3) as u32;
             pos.extend(part.mesh.positions.iter().flat_map(|p| [p.x, p.y, p.z]));
             idx.extend(part.mesh.indices.iter().flat_map(|t| t.map(|i| i + base)));
         }
+        let ground = self.sc.scene.pieces().iter().find_map(|p| match p.shape {
+            PieceShape::HalfSpace { normal, offset } if normal.z > 1.0 - 1e-9 => Some(offset),
+            _ => None,
+        });
         let o = Object::new();
         set(&o, "positions", &Float64Array::from(&pos[..]).into());
         set(&o, "indices", &Uint32Array::from(&idx[..]).into());
+        set(
+            &o,
+            "groundZ",
+            &ground.map_or(JsValue::NULL, JsValue::from_f64),
+        );
         o
+    }
+
+    /// One key pose as a one-frame `Motion` (for showing it before anything is planned).
+    /// `pose_json` is one entry as `keyPoses` returns it; an empty `q` is key pose `index` of the
+    /// session. Contacts stated active are active; `null` ones are detected as repair would.
+    /// Forces are zero and the metrics are zero.
+    #[wasm_bindgen(js_name = poseMotion)]
+    pub fn pose_motion(&self, index: usize, pose_json: &str) -> Result<Object, JsError> {
+        let p: PageKeyPose =
+            serde_json::from_str(pose_json).map_err(|e| JsError::new(&format!("key pose: {e}")))?;
+        let model = &self.sc.model;
+        let q = if p.q.is_empty() {
+            self.sc
+                .poses
+                .get(index)
+                .map(|k| k.q.clone())
+                .ok_or_else(|| JsError::new(&format!("no key pose {index}")))?
+        } else {
+            p.q.clone()
+        };
+        if q.len() != model.nv() || q.iter().any(|x| !x.is_finite()) {
+            return Err(JsError::new(&format!(
+                "key pose {index}: needs {} finite values, got {}",
+                model.nv(),
+                q.len()
+            )));
+        }
+        let pose = KeyPose {
+            q: q.clone(),
+            contacts: p
+                .contacts
+                .iter()
+                .map(|c| LimbContact {
+                    limb: c.limb,
+                    active: c.active,
+                    stated: c.position.map(Into::into),
+                })
+                .collect(),
+        };
+        let decided = repair(
+            model,
+            &self.sc.scene,
+            std::slice::from_ref(&pose),
+            &self.params.repair,
+        )
+        .map(|(_, r)| r)
+        .ok();
+        let active_limb = |limb: Limb| -> bool {
+            match pose
+                .contacts
+                .iter()
+                .find(|c| c.limb == limb)
+                .and_then(|c| c.active)
+            {
+                Some(a) => a,
+                None => decided
+                    .as_ref()
+                    .and_then(|r| r.first())
+                    .and_then(|r| r.contacts.iter().find(|c| c.limb == limb))
+                    .is_some_and(|c| c.active),
+            }
+        };
+        let mut data = Data::new(model);
+        forward_kinematics(model, &mut data, &q);
+        let mut fc = FrameContacts::default();
+        for ee in &model.end_effectors {
+            let m = frame_placement(model, &data, ee.frame);
+            let on = active_limb(ee.limb);
+            let n = -(m.matrix3 * ee.normal).normalize_or_zero();
+            for cp in &ee.contact_points {
+                fc.positions.push(m.transform_point3(*cp));
+                fc.forces.push(glam::DVec3::ZERO);
+                fc.active.push(on);
+                fc.normals.push(if on { n } else { glam::DVec3::ZERO });
+            }
+        }
+        let zeros = vec![0.0];
+        Ok(motion_object(
+            model,
+            &[0.0],
+            &[q],
+            std::slice::from_ref(&fc),
+            self.params.friction,
+            [&zeros, &zeros, &zeros, &zeros, &zeros],
+        ))
     }
 
     /// Starts planning with `params_json` (a partial `PlanParams`; `{}` for the scenario's).
@@ -270,6 +388,8 @@ impl Session {
             let now = js_sys::Date::now;
             let start = now();
             let progress = |p: Progress| {
+                #[cfg(not(feature = "threads"))]
+                report_to_page(&p);
                 if let Ok(mut slot) = job.progress.lock() {
                     *slot = Some(p);
                 }
@@ -299,14 +419,7 @@ impl Session {
         };
         let done = job.result.lock().map(|r| r.is_some()).unwrap_or(true);
         let p = job.progress.lock().ok().and_then(|p| p.clone());
-        serde_json::json!({
-            "done": done,
-            "phase": p.as_ref().map(|p| p.phase),
-            "fraction": p.as_ref().map(|p| p.fraction),
-            "iteration": p.as_ref().map(|p| p.iteration),
-            "costs": p.as_ref().map(|p| p.costs.iter().map(|(k, v)| (k.to_string(), *v)).collect::<std::collections::BTreeMap<_, _>>()),
-        })
-        .to_string()
+        progress_json(done, p.as_ref()).to_string()
     }
 
     /// Asks the running plan to stop; it returns its best result so far.
@@ -339,8 +452,15 @@ impl Session {
             seed: self.params.seed,
             dof: self.sc.model.nv(),
         };
-        let json = result_json(&meta, &plan.output, &plan.repair).to_string();
+        let mut value = result_json(&meta, &plan.output, &plan.repair);
+        if let Some(o) = value.as_object_mut() {
+            // The plan's plain-language findings, when result_json does not carry them itself.
+            o.entry("diagnostics")
+                .or_insert_with(|| serde_json::json!(plan.output.diagnostics));
+        }
+        let json = value.to_string();
         self.last = Some(plan);
+        self.last_result = json.clone();
         Ok(json)
     }
 
@@ -358,85 +478,201 @@ impl Session {
             "final" => &out.final_,
             _ => return Err(JsError::new(&format!("unknown motion \"{which}\""))),
         };
-        let model = &self.sc.model;
         let samples: Vec<_> = out.times.iter().map(|&t| snap.trajectory.eval(t)).collect();
-        let disp = display_frames(model, samples.iter().map(|s| s.q.as_slice()));
-        let q: Vec<f64> = samples.iter().flat_map(|s| s.q.iter().copied()).collect();
-        let flat3 = |f: &dyn Fn(
-            &poise_core::planner::metrics::FrameContacts,
-        ) -> Vec<glam::DVec3>|
-         -> Vec<f64> {
-            snap.contacts
-                .iter()
-                .flat_map(|c| f(c).into_iter().flat_map(|v| [v.x, v.y, v.z]))
-                .collect()
-        };
-        let positions = flat3(&|c| c.positions.clone());
-        let forces = flat3(&|c| c.forces.clone());
-        let normals = flat3(&|c| c.normals.clone());
-        let active: Vec<u8> = snap
-            .contacts
-            .iter()
-            .flat_map(|c| c.active.iter().map(|a| *a as u8))
-            .collect();
-        let mu = self.params.friction;
-        let friction: Vec<f64> = snap
-            .contacts
-            .iter()
-            .flat_map(|c| c.active.iter().map(move |a| if *a { mu } else { 0.0 }))
-            .collect();
+        let qs: Vec<Vec<f64>> = samples.into_iter().map(|s| s.q).collect();
         let pf = &snap.per_frame;
-        let metrics = Object::new();
-        set(
-            &metrics,
-            "penetration",
-            &Float64Array::from(&pf.penetration_m[..]).into(),
-        );
-        set(
-            &metrics,
-            "selfPenetration",
-            &Float64Array::from(&pf.self_penetration_m[..]).into(),
-        );
-        set(
-            &metrics,
-            "forceResidualPct",
-            &Float64Array::from(&pf.force_residual_pct_weight[..]).into(),
-        );
-        set(
-            &metrics,
-            "momentResidual",
-            &Float64Array::from(&pf.moment_residual_nm[..]).into(),
-        );
-        set(
-            &metrics,
-            "torqueCost",
-            &Float64Array::from(&pf.torque_cost[..]).into(),
-        );
-        let o = Object::new();
-        set(&o, "frames", &JsValue::from(out.times.len() as u32));
-        set(&o, "t", &Float64Array::from(&out.times[..]).into());
-        set(&o, "q", &Float64Array::from(&q[..]).into());
-        set(
-            &o,
-            "bodyPoses",
-            &Float64Array::from(&disp.body_poses[..]).into(),
-        );
-        set(&o, "com", &Float64Array::from(&disp.com[..]).into());
-        set(
-            &o,
-            "contactPositions",
-            &Float64Array::from(&positions[..]).into(),
-        );
-        set(&o, "contactForces", &Float64Array::from(&forces[..]).into());
-        set(&o, "contactActive", &Uint8Array::from(&active[..]).into());
-        set(&o, "friction", &Float64Array::from(&friction[..]).into());
-        set(
-            &o,
-            "contactNormals",
-            &Float64Array::from(&normals[..]).into(),
-        );
-        set(&o, "metrics", &metrics.into());
-        Ok(o)
+        Ok(motion_object(
+            &self.sc.model,
+            &out.times,
+            &qs,
+            &snap.contacts,
+            self.params.friction,
+            [
+                &pf.penetration_m,
+                &pf.self_penetration_m,
+                &pf.force_residual_pct_weight,
+                &pf.moment_residual_nm,
+                &pf.torque_cost,
+            ],
+        ))
+    }
+
+    /// A file of the last plan: `which` is "glb" (animated capsule character, motion.glb),
+    /// "bvh" (motion.bvh), "json" (result.json), "urdf" (model.urdf) or "csv" (motion.csv). Returns
+    /// the bytes (a fresh `Uint8Array`; UTF-8 for the text formats).
+    #[wasm_bindgen(js_name = exportFile)]
+    pub fn export_file(&self, which: &str) -> Result<Uint8Array, JsError> {
+        let plan = self
+            .last
+            .as_ref()
+            .ok_or_else(|| JsError::new("nothing has been planned yet"))?;
+        let model = &self.sc.model;
+        let samples = &plan.output.samples;
+        let bytes: Vec<u8> = match which {
+            "glb" => motion_glb(model, samples, &self.sc.spec.name).map_err(js_err)?,
+            "bvh" => {
+                let t = &plan.output.times;
+                let frame_time = if t.len() > 1 {
+                    (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64
+                } else {
+                    1.0 / 30.0
+                };
+                motion_bvh(model, samples, frame_time)
+                    .map_err(js_err)?
+                    .into_bytes()
+            }
+            "json" => self.last_result.clone().into_bytes(),
+            "urdf" => export_urdf(model).into_bytes(),
+            "csv" => {
+                let forces: Vec<Vec<glam::DVec3>> = plan
+                    .output
+                    .final_
+                    .contacts
+                    .iter()
+                    .map(|c| c.forces.clone())
+                    .collect();
+                motion_csv(model, samples, &forces).into_bytes()
+            }
+            _ => return Err(JsError::new(&format!("unknown export \"{which}\""))),
+        };
+        Ok(Uint8Array::from(&bytes[..]))
+    }
+}
+
+impl Session {
+    /// The page's view of a pose's contacts: every limb with an end-effector, stated ones as they
+    /// are, the others as `report` (the pose's repair) decided them.
+    fn page_contacts(&self, p: &KeyPose, report: Option<&PoseRepair>) -> Vec<PageContact> {
+        let mut out = vec![];
+        for limb in Limb::ALL {
+            if !self.sc.model.end_effectors.iter().any(|e| e.limb == limb) {
+                continue;
+            }
+            let stated = p.contacts.iter().find(|c| c.limb == limb);
+            match stated {
+                Some(c) if c.active.is_some() => out.push(PageContact {
+                    limb,
+                    active: c.active,
+                    position: c.stated.map(|s| s.to_array()),
+                    detected: false,
+                }),
+                _ => {
+                    let on = report
+                        .and_then(|r| r.contacts.iter().find(|c| c.limb == limb))
+                        .is_some_and(|c| c.active);
+                    out.push(PageContact {
+                        limb,
+                        active: Some(on),
+                        position: stated.and_then(|c| c.stated.map(|s| s.to_array())),
+                        detected: true,
+                    });
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The `Motion` object of web/src/planner/motion.ts for configurations `qs` at `times`, with
+/// their contacts and per-frame metrics (penetration, self-penetration, force residual %,
+/// moment residual, torque cost). Typed-array copies only.
+fn motion_object(
+    model: &poise_core::Model,
+    times: &[f64],
+    qs: &[Vec<f64>],
+    contacts: &[FrameContacts],
+    mu: f64,
+    per_frame: [&Vec<f64>; 5],
+) -> Object {
+    let disp = display_frames(model, qs.iter().map(|q| q.as_slice()));
+    let q: Vec<f64> = qs.iter().flat_map(|q| q.iter().copied()).collect();
+    let flat3 = |f: &dyn Fn(&FrameContacts) -> &Vec<glam::DVec3>| -> Vec<f64> {
+        contacts
+            .iter()
+            .flat_map(|c| f(c).iter().flat_map(|v| [v.x, v.y, v.z]))
+            .collect()
+    };
+    let positions = flat3(&|c| &c.positions);
+    let forces = flat3(&|c| &c.forces);
+    let normals = flat3(&|c| &c.normals);
+    let active: Vec<u8> = contacts
+        .iter()
+        .flat_map(|c| c.active.iter().map(|a| *a as u8))
+        .collect();
+    let friction: Vec<f64> = contacts
+        .iter()
+        .flat_map(|c| c.active.iter().map(move |a| if *a { mu } else { 0.0 }))
+        .collect();
+    let metrics = Object::new();
+    for (key, v) in [
+        "penetration",
+        "selfPenetration",
+        "forceResidualPct",
+        "momentResidual",
+        "torqueCost",
+    ]
+    .into_iter()
+    .zip(per_frame)
+    {
+        set(&metrics, key, &Float64Array::from(&v[..]).into());
+    }
+    let o = Object::new();
+    set(&o, "frames", &JsValue::from(times.len() as u32));
+    set(&o, "t", &Float64Array::from(times).into());
+    set(&o, "q", &Float64Array::from(&q[..]).into());
+    set(
+        &o,
+        "bodyPoses",
+        &Float64Array::from(&disp.body_poses[..]).into(),
+    );
+    set(&o, "com", &Float64Array::from(&disp.com[..]).into());
+    set(
+        &o,
+        "contactPositions",
+        &Float64Array::from(&positions[..]).into(),
+    );
+    set(&o, "contactForces", &Float64Array::from(&forces[..]).into());
+    set(&o, "contactActive", &Uint8Array::from(&active[..]).into());
+    set(&o, "friction", &Float64Array::from(&friction[..]).into());
+    set(
+        &o,
+        "contactNormals",
+        &Float64Array::from(&normals[..]).into(),
+    );
+    set(&o, "metrics", &metrics.into());
+    o
+}
+
+/// The progress report of `poll` (and of `poiseProgress` in the single-threaded build).
+fn progress_json(done: bool, p: Option<&Progress>) -> serde_json::Value {
+    serde_json::json!({
+        "done": done,
+        "phase": p.map(|p| p.phase),
+        "fraction": p.map(|p| p.fraction),
+        "iteration": p.map(|p| p.iteration),
+        "costs": p.map(|p| p.costs.iter().map(|(k, v)| (k.to_string(), *v)).collect::<std::collections::BTreeMap<_, _>>()),
+    })
+}
+
+#[cfg(not(feature = "threads"))]
+#[wasm_bindgen]
+extern "C" {
+    /// `globalThis.poiseProgress(json)`, if the worker defines it: in the single-threaded build
+    /// the worker is inside `start` until the plan ends and cannot poll, so the plan reports.
+    #[wasm_bindgen(js_namespace = globalThis, js_name = poiseProgress, catch)]
+    fn poise_progress(json: &str) -> Result<(), JsValue>;
+}
+
+/// Sends `p` to the worker at most every 50 ms (and at the end of each phase).
+#[cfg(not(feature = "threads"))]
+fn report_to_page(p: &Progress) {
+    use std::sync::atomic::AtomicU64;
+    static LAST_MS: AtomicU64 = AtomicU64::new(0);
+    let now = js_sys::Date::now();
+    let last = f64::from_bits(LAST_MS.load(Ordering::Relaxed));
+    if now - last >= 50.0 || p.fraction >= 1.0 {
+        LAST_MS.store(now.to_bits(), Ordering::Relaxed);
+        let _ = poise_progress(&progress_json(false, Some(p)).to_string());
     }
 }
 
