@@ -1,9 +1,14 @@
 /**
- * The page's handle on the planner worker: a promise per request, and a restart when the worker
- * dies (a wasm trap kills it) so the app keeps running.
+ * The page's handle on the planner worker: a promise per request, progress of a running plan
+ * (`onProgress`), and a restart when the worker dies (a wasm trap kills it) so the app keeps
+ * running. After any restart the new worker has no session: `onRestart` tells the page.
  */
 import type { Project } from '../state/Project';
-import type { PlannerInfo, PlanResult, Reply, Request } from './protocol';
+import type {
+  ExportFile, ExportFormat, LoadedScenario, PlannerInfo, PlanResult, Progress, Request, SessionKeyPose, WorkerMessage,
+} from './protocol';
+import { isProgress } from './protocol';
+import type { Motion } from './motion';
 
 type Pending = { resolve: (v: unknown) => void; reject: (e: Error) => void };
 type RequestBody = Request extends infer R ? (R extends { id: number } ? Omit<R, 'id'> : never) : never;
@@ -12,6 +17,10 @@ export class PlannerClient {
   private worker: Worker;
   private nextId = 1;
   private pending = new Map<number, Pending>();
+  /** Called with every progress message of a running plan. */
+  onProgress: ((p: Progress) => void) | null = null;
+  /** Called after a new worker replaced a terminated or crashed one (it has no scenario loaded). */
+  onRestart: (() => void) | null = null;
 
   constructor() {
     this.worker = this.spawn();
@@ -19,18 +28,24 @@ export class PlannerClient {
 
   private spawn(): Worker {
     const w = new Worker(new URL('./worker.ts', import.meta.url), { type: 'module', name: 'poise-planner' });
-    w.onmessage = (ev: MessageEvent<Reply>) => {
-      const p = this.pending.get(ev.data.id);
+    w.onmessage = (ev: MessageEvent<WorkerMessage>) => {
+      const m = ev.data;
+      if (isProgress(m)) {
+        if (this.pending.has(m.id)) this.onProgress?.(m);
+        return;
+      }
+      const p = this.pending.get(m.id);
       if (!p) return;
-      this.pending.delete(ev.data.id);
-      if (ev.data.ok) p.resolve(ev.data.value);
-      else p.reject(new Error(ev.data.error));
+      this.pending.delete(m.id);
+      if (m.ok) p.resolve(m.value);
+      else p.reject(new Error(m.error));
     };
     w.onerror = (ev) => {
       ev.preventDefault();
       this.failAll(`the planner worker stopped: ${ev.message || 'unknown error'}`);
       this.worker.terminate();
       this.worker = this.spawn();
+      this.onRestart?.();
     };
     return w;
   }
@@ -53,19 +68,44 @@ export class PlannerClient {
     return this.call<PlannerInfo>({ kind: 'hello' });
   }
 
+  /** Makes the scenario at `url` (its JSON file) the worker's session. */
+  load(scenario: string, url: string): Promise<LoadedScenario> {
+    return this.call<LoadedScenario>({ kind: 'load', scenario, url });
+  }
+
+  /** A key pose of the loaded scenario as a one-frame motion. */
+  pose(index: number, pose: SessionKeyPose): Promise<Motion> {
+    return this.call<Motion>({ kind: 'pose', index, pose });
+  }
+
   /** Plans a motion through the project's key poses (only when `PlannerInfo.requests` has `plan`). */
   plan(project: Project): Promise<PlanResult> {
     return this.call<PlanResult>({ kind: 'plan', project });
   }
 
   /**
-   * Stops whatever the worker computes: a wasm computation cannot be interrupted, so the worker
-   * is terminated and a new one started. Pending requests reject with "cancelled".
+   * Asks the running plan to stop (threaded build only): its `plan` promise then resolves with
+   * the best result so far, flagged `cancelled`. Resolves whether a plan was running.
+   */
+  stopPlan(): Promise<{ cancelled: boolean }> {
+    return this.call<{ cancelled: boolean }>({ kind: 'cancel' });
+  }
+
+  /** A file of the last plan. */
+  exportFile(format: ExportFormat): Promise<ExportFile> {
+    return this.call<ExportFile>({ kind: 'export', format });
+  }
+
+  /**
+   * Stops whatever the worker computes when it cannot be asked to (the single-threaded build is
+   * inside wasm while it plans): the worker is terminated and a new one started. Pending requests
+   * reject with "cancelled"; `onRestart` runs.
    */
   cancel() {
     this.failAll('cancelled');
     this.worker.terminate();
     this.worker = this.spawn();
+    this.onRestart?.();
   }
 
   dispose() {

@@ -1,9 +1,11 @@
 /**
  * Messages between the page and the planner worker. Every request carries an `id`; the worker
- * answers each with exactly one `Reply` of the same id. Values are structured-cloned copies: the
- * page never sees a view into wasm memory (see ARCHITECTURE.md, "The JS boundary").
+ * answers each with exactly one `Reply` of the same id. While a `plan` runs the worker also posts
+ * `Progress` messages carrying the plan request's id (not replies: a request may get many).
+ * Values are structured-cloned copies: the page never sees a view into wasm memory (see
+ * ARCHITECTURE.md, "The JS boundary").
  */
-import type { Project } from '../state/Project';
+import type { KeyContact, Project } from '../state/Project';
 import type { CharacterInfo, Motion } from './motion';
 
 /** Which WebAssembly build the worker runs. */
@@ -28,13 +30,88 @@ export interface PlannerInfo {
 /** The request kinds a worker may answer; `PlannerInfo.requests` says which this one does. */
 export type RequestKind = Request['kind'];
 
+/** The files `export` can make of the last plan. */
+export type ExportFormat = 'glb' | 'bvh' | 'json' | 'urdf' | 'csv';
+
 /**
  * `hello`: load the module, reply `PlannerInfo`.
- * `plan`: plan a motion through the project's key poses, reply `PlanResult`.
+ * `load`: fetch the scenario file at `url` and the files it names (relative to it), make it the
+ *   worker's session, reply `LoadedScenario`.
+ * `pose`: one key pose of the loaded scenario's character as a one-frame `Motion` (`index`: the
+ *   scenario's key pose to take `q` from when `pose.q` is empty).
+ * `plan`: plan a motion through the project's key poses in the loaded session (the project's
+ *   scenario must be the loaded one), reply `PlanResult`; `Progress` messages come meanwhile.
+ * `cancel`: (threaded build) ask the running plan to stop; it returns its best so far within
+ *   about 100 ms and its `plan` reply says `cancelled`. Replies whether a plan was running.
+ *   The single-threaded worker is inside wasm while it plans and cannot read this message: the
+ *   page terminates it instead (`PlannerClient.terminate`).
+ * `export`: a file of the last plan, reply `ExportFile`.
  */
 export type Request =
   | { id: number; kind: 'hello' }
-  | { id: number; kind: 'plan'; project: Project };
+  | { id: number; kind: 'load'; scenario: string; url: string }
+  | { id: number; kind: 'pose'; index: number; pose: SessionKeyPose }
+  | { id: number; kind: 'plan'; project: Project }
+  | { id: number; kind: 'cancel' }
+  | { id: number; kind: 'export'; format: ExportFormat };
+
+/** A key pose as the session reports it: the project's `KeyPose` without the id. */
+export interface SessionKeyPose {
+  q: number[];
+  contacts: KeyContact[];
+  /** Seconds to the next key pose (0 on the last). */
+  duration: number;
+}
+
+/** The scene's triangles (planner world frame, z-up, m) and the floor height, if it has a floor. */
+export interface SceneMesh {
+  /** V × 3 vertex positions. */
+  positions: Float64Array;
+  /** T × 3 vertex indices. */
+  indices: Uint32Array;
+  /** Height (m) of a horizontal ground half-space, or null. */
+  groundZ: number | null;
+}
+
+/** The reply to `load`. */
+export interface LoadedScenario {
+  scenario: string;
+  character: CharacterInfo;
+  keyPoses: SessionKeyPose[];
+  scene: SceneMesh;
+  /** The first key pose as a one-frame motion. */
+  pose: Motion;
+}
+
+/** Summary figures of the final plan: the `metrics` object of result.json (SI units). */
+export interface PlanMetrics {
+  max_penetration_m: number;
+  max_self_penetration_m: number;
+  max_force_residual_pct_weight: number;
+  rms_force_residual_pct_weight: number;
+  max_moment_residual_nm: number;
+  rms_moment_residual_nm: number;
+  max_contact_slip_m: number;
+  friction_cone_violations: number;
+  pull_violations: number;
+  joint_limit_violations: number;
+  torque_limit_violations: number;
+  rms_torque_nm: number;
+}
+
+/** The parts of result.json the page reads (the whole object is kept for the export). */
+export interface PlanReport {
+  format: 'poise-result';
+  scenario: string;
+  frames: number;
+  fps: number;
+  threads: number;
+  timings_ms: { phase1: number; phase2: number; phase3: number; metrics: number; total: number };
+  metrics: PlanMetrics;
+  cancelled: boolean;
+  diagnostics?: string[];
+  [key: string]: unknown;
+}
 
 /**
  * The reply to `plan`: the character (with payloads) and the motion after each planner phase
@@ -44,8 +121,46 @@ export type Request =
 export interface PlanResult {
   character: CharacterInfo;
   motions: { initial: Motion; collisionFree: Motion; final: Motion };
+  /** result.json, parsed. */
+  report: PlanReport;
+  /** The plan was cancelled: the motions are its best so far. */
+  cancelled: boolean;
+  /** Wall time of the plan in the worker (ms), from `start` to the finished result. */
+  elapsedMs: number;
+}
+
+/** A file of the last plan (the reply to `export`). */
+export interface ExportFile {
+  /** Suggested file name, e.g. `poise-walk.glb`. */
+  name: string;
+  mime: string;
+  bytes: Uint8Array;
+}
+
+/** The planner phases in order, as `Progress.phase` names them. */
+export const PHASES = ['repair', 'phase1', 'phase2', 'phase3', 'metrics'] as const;
+export type Phase = (typeof PHASES)[number];
+
+/** Progress of a running plan (posted about every 50 ms; `id` is the plan request's). */
+export interface Progress {
+  kind: 'progress';
+  id: number;
+  phase: Phase;
+  /** Fraction of the phase done, 0..1. */
+  fraction: number;
+  /** Iteration within the phase (optimiser iterations, or segments done). */
+  iteration: number;
+  /** Named cost terms at this point. */
+  costs: Record<string, number>;
+  /** Milliseconds since the plan started. */
+  elapsedMs: number;
 }
 
 export type Reply =
   | { id: number; ok: true; value: unknown }
   | { id: number; ok: false; error: string };
+
+/** Everything the worker posts. */
+export type WorkerMessage = Reply | Progress;
+
+export const isProgress = (m: WorkerMessage): m is Progress => 'kind' in m && m.kind === 'progress';

@@ -3,16 +3,45 @@
  * The planner worker: loads one of the two wasm builds and answers requests. The planner never
  * runs on the main thread. The threaded build is chosen when the worker is cross-origin isolated
  * (SharedArrayBuffer available); otherwise, or if it fails to start, the single-threaded one.
+ *
+ * It holds one `Session` (the loaded scenario). `plan` starts the session's plan and polls it
+ * every 50 ms with `setTimeout`, so in the threaded build the worker keeps reading messages (a
+ * `cancel` is answered at once) while the plan runs on the rayon pool. In the single-threaded
+ * build `start` returns only when the plan is done; progress then comes from the plan itself
+ * through `globalThis.poiseProgress`.
  */
-import type { PlannerInfo, Reply, Request, RequestKind } from './protocol';
+import type { KeyContact, Project } from '../state/Project';
+import type { CharacterInfo, Motion } from './motion';
+import type {
+  ExportFile, ExportFormat, LoadedScenario, PlannerInfo, PlanReport, PlanResult, Progress, Reply, Request, RequestKind,
+  SceneMesh, SessionKeyPose,
+} from './protocol';
 
 /** The request kinds `handle` answers; reported in `PlannerInfo.requests`. */
-const HANDLED: RequestKind[] = ['hello'];
+const HANDLED: RequestKind[] = ['hello', 'load', 'pose', 'plan', 'cancel', 'export'];
+
+/** The part of the wasm Session class this worker uses (see planner-wasm/wasm/src/session.rs). */
+interface WasmSession {
+  free(): void;
+  character(): string;
+  keyPoses(): string;
+  setKeyPoses(json: string): void;
+  sceneMesh(): object;
+  poseMotion(index: number, poseJson: string): object;
+  start(paramsJson: string): void;
+  poll(): string;
+  cancel(): void;
+  finish(): string;
+  motion(which: string): object;
+  exportFile(which: string): Uint8Array;
+}
 
 interface WasmModule {
   version(): string;
   hasThreads(): boolean;
   threadCount(): number;
+  scenarioFiles(json: string, name: string): string[];
+  Session: new (json: string, name: string, paths: string[], blobs: Uint8Array[]) => WasmSession;
 }
 
 let ready: Promise<{ wasm: WasmModule; info: PlannerInfo }> | null = null;
@@ -55,19 +84,144 @@ async function load(): Promise<{ wasm: WasmModule; info: PlannerInfo }> {
   return { wasm, info };
 }
 
-async function handle(req: Request): Promise<unknown> {
-  ready ??= load();
-  const { info } = await ready;
-  switch (req.kind) {
-    case 'hello':
-      return info;
-    default:
-      throw new Error(`this planner build does not answer "${req.kind}" requests`);
+// ---- the session ----------------------------------------------------------------------------
+let session: { name: string; s: WasmSession; character: CharacterInfo } | null = null;
+/** The running plan (its request id), if any. */
+let planning: number | null = null;
+
+async function fetchBytes(url: URL): Promise<Uint8Array> {
+  const r = await fetch(url);
+  if (!r.ok) throw new Error(`${url.pathname}: HTTP ${r.status}`);
+  return new Uint8Array(await r.arrayBuffer());
+}
+
+/** Fetches the scenario and its files and makes it the session (the previous one is freed). */
+async function loadScenario(wasm: WasmModule, name: string, url: string): Promise<LoadedScenario> {
+  const base = new URL(url);
+  const r = await fetch(base);
+  if (!r.ok) throw new Error(`scenario ${name}: ${base.pathname}: HTTP ${r.status}`);
+  const json = await r.text();
+  const paths = wasm.scenarioFiles(json, `${name}.json`);
+  const blobs = await Promise.all(paths.map((p) => fetchBytes(new URL(p, base))));
+  const s = new wasm.Session(json, `${name}.json`, paths, blobs);
+  session?.s.free();
+  const character = JSON.parse(s.character()) as CharacterInfo;
+  session = { name, s, character };
+  const keyPoses = JSON.parse(s.keyPoses()) as SessionKeyPose[];
+  const scene = s.sceneMesh() as SceneMesh;
+  const pose = s.poseMotion(0, JSON.stringify(toSession(keyPoses[0]))) as Motion;
+  return { scenario: name, character, keyPoses, scene, pose };
+}
+
+function requireSession(name: string) {
+  if (!session) throw new Error('no scenario is loaded');
+  if (session.name !== name) throw new Error(`the loaded scenario is "${session.name}", not "${name}"`);
+  return session;
+}
+
+/** A key pose as the wasm session reads it: detected contacts are detected again (`null`). */
+function toSession(k: { q: number[]; contacts: KeyContact[]; duration: number }) {
+  return {
+    q: k.q,
+    contacts: k.contacts.map((c) => ({ limb: c.limb, active: c.detected ? null : c.active, position: c.position ?? null })),
+    duration: k.duration,
+  };
+}
+
+interface PollState { done: boolean; phase: Progress['phase'] | null; fraction: number | null; iteration: number | null; costs: Record<string, number> | null }
+
+function postProgress(id: number, p: PollState, started: number) {
+  if (!p.phase) return;
+  const msg: Progress = {
+    kind: 'progress', id, phase: p.phase, fraction: p.fraction ?? 0, iteration: p.iteration ?? 0, costs: p.costs ?? {},
+    elapsedMs: performance.now() - started,
+  };
+  self.postMessage(msg);
+}
+
+const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
+
+async function plan(id: number, project: Project): Promise<PlanResult> {
+  if (planning !== null) throw new Error('a plan is already running');
+  const { s, character } = requireSession(project.scenario);
+  s.setKeyPoses(JSON.stringify(project.keyPoses.map(toSession)));
+  planning = id;
+  const started = performance.now();
+  const g = globalThis as { poiseProgress?: (json: string) => void };
+  g.poiseProgress = (json) => postProgress(id, JSON.parse(json) as PollState, started);
+  try {
+    s.start('{}');
+    for (;;) {
+      const p = JSON.parse(s.poll()) as PollState;
+      if (p.done) {
+        // The core reports repair and phases 1–3; the metrics of the snapshots are measured at
+        // the end of the run, so "done" means the metrics phase is complete.
+        postProgress(id, { ...p, phase: 'metrics', fraction: 1, iteration: 0, costs: {} }, started);
+        break;
+      }
+      postProgress(id, p, started);
+      await sleep(50);
+    }
+    const report = JSON.parse(s.finish()) as PlanReport;
+    const elapsedMs = performance.now() - started;
+    return {
+      character,
+      motions: {
+        initial: s.motion('initial') as Motion,
+        collisionFree: s.motion('collision_free') as Motion,
+        final: s.motion('final') as Motion,
+      },
+      report,
+      cancelled: report.cancelled === true,
+      elapsedMs,
+    };
+  } finally {
+    planning = null;
+    delete g.poiseProgress;
   }
 }
 
-self.onmessage = async (ev: MessageEvent<Request>) => {
-  const req = ev.data;
+const EXPORTS: Record<ExportFormat, { suffix: string; mime: string }> = {
+  glb: { suffix: '.glb', mime: 'model/gltf-binary' },
+  bvh: { suffix: '.bvh', mime: 'text/plain' },
+  json: { suffix: '.result.json', mime: 'application/json' },
+  urdf: { suffix: '.urdf', mime: 'application/xml' },
+  csv: { suffix: '.csv', mime: 'text/csv' },
+};
+
+function exportFile(format: ExportFormat): ExportFile {
+  const e = EXPORTS[format];
+  if (!e) throw new Error(`unknown export format "${format}"`);
+  if (!session) throw new Error('no scenario is loaded');
+  return { name: `poise-${session.name}${e.suffix}`, mime: e.mime, bytes: session.s.exportFile(format) };
+}
+
+async function handle(req: Request): Promise<unknown> {
+  ready ??= load();
+  const { wasm, info } = await ready;
+  switch (req.kind) {
+    case 'hello':
+      return info;
+    case 'load':
+      return loadScenario(wasm, req.scenario, req.url);
+    case 'pose': {
+      if (!session) throw new Error('no scenario is loaded');
+      return session.s.poseMotion(req.index, JSON.stringify(toSession(req.pose)));
+    }
+    case 'plan':
+      return plan(req.id, req.project);
+    case 'cancel':
+      if (planning === null || !session) return { cancelled: false };
+      session.s.cancel();
+      return { cancelled: true };
+    case 'export':
+      return exportFile(req.format);
+    default:
+      throw new Error(`this planner build does not answer "${(req as { kind: string }).kind}" requests`);
+  }
+}
+
+async function answer(req: Request) {
   let reply: Reply;
   try {
     reply = { id: req.id, ok: true, value: await handle(req) };
@@ -75,4 +229,12 @@ self.onmessage = async (ev: MessageEvent<Request>) => {
     reply = { id: req.id, ok: false, error: e instanceof Error ? e.message : String(e) };
   }
   self.postMessage(reply);
+}
+
+/** Requests run one after another (a `load` never interleaves with a plan); `cancel` at once. */
+let queue: Promise<void> = Promise.resolve();
+self.onmessage = (ev: MessageEvent<Request>) => {
+  const req = ev.data;
+  if (req.kind === 'cancel') void answer(req);
+  else queue = queue.then(() => answer(req));
 };

@@ -131,6 +131,17 @@ export class Player {
     return () => this.overlayListeners.delete(l);
   }
 
+  /** The drawn character's box on screen (CSS px of the page), or null without a motion. */
+  characterScreenBox() {
+    return this.main ? this.viewport.characterScreenBox(this.main.object) : null;
+  }
+
+  /** Shows or hides the drawn character (not its ghosts or overlays); for tests. */
+  setCharacterVisible(v: boolean) {
+    if (this.main) this.main.object.visible = v;
+    this.viewport.requestRender();
+  }
+
   /** Whether the penetration highlight tints the character in the shown frame. */
   get tinted(): boolean { return this.main?.isTinted ?? false; }
 

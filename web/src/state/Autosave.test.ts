@@ -2,7 +2,10 @@ import { IDBFactory } from 'fake-indexeddb';
 import { afterEach, describe, expect, it, vi } from 'vitest';
 import { AutosaveStore, checksum, Debouncer } from './Autosave';
 import { newProject, type Project } from './Project';
-import { SCENARIO_IDS } from './scenarios';
+import { readFileSync } from 'node:fs';
+import { parseScenarioIndex } from './scenarios';
+
+const SCENARIO_IDS = parseScenarioIndex(JSON.parse(readFileSync('public/scenarios/index.json', 'utf8'))).map((s) => s.name);
 
 function project(scenario: string, duration = 1): Project {
   const p = newProject(scenario);
@@ -24,36 +27,44 @@ describe('AutosaveStore', () => {
 
   it('keeps the newest three versions and restores the newest', async () => {
     const s = store();
-    for (const [i, sc] of ['flat', 'truck', 'dodge', 'tunnel', 'stepladder'].entries()) await s.save(project(sc, i + 1));
+    for (const [i, sc] of ['walk', 'truck', 'crawl', 'suitcase', 'climb'].entries()) await s.save(project(sc, i + 1));
     const recs = await s.list();
     expect(recs.map((r) => r.seq)).toEqual([5, 4, 3]);
     const r = await s.recover();
     expect(r.newest).toBe(true);
-    expect(r.project?.scenario).toBe('stepladder');
+    expect(r.project?.scenario).toBe('climb');
     expect(r.savedAt).toBe(recs[0].savedAt);
     expect(r.rejected).toEqual([]);
   });
 
   it('skips a corrupted newest record (checksum) and offers the previous one', async () => {
     const s = store();
-    await s.save(project('flat'));
+    await s.save(project('walk'));
     await s.save(project('truck'));
     const [newest] = await s.list();
-    await s.putRaw({ ...newest, text: newest.text.replace('truck', 'dodge') });
+    await s.putRaw({ ...newest, text: newest.text.replace('truck', 'crawl') });
     const r = await s.recover();
     expect(r.newest).toBe(false);
-    expect(r.project?.scenario).toBe('flat');
+    expect(r.project?.scenario).toBe('walk');
     expect(r.rejected[0]).toMatch(/autosave 2: checksum mismatch/);
   });
 
   it('skips a record that has a right checksum but does not validate', async () => {
     const s = store();
-    await s.save(project('flat'));
+    await s.save(project('walk'));
     const text = '{"format":"poise-project","version":1}';
     await s.putRaw({ seq: 9, savedAt: 5, text, checksum: checksum(text) });
     const r = await s.recover();
-    expect(r.project?.scenario).toBe('flat');
+    expect(r.project?.scenario).toBe('walk');
     expect(r.rejected[0]).toMatch(/autosave 9: scenario must be a non-empty string/);
+  });
+
+  it('restores a project saved with a scenario id of an earlier version in its replacement', async () => {
+    const s = store();
+    await s.save(project('flat'));
+    const r = await s.recover();
+    expect(r.project?.scenario).toBe('walk');
+    expect(r.rejected).toEqual([]);
   });
 
   it('finds nothing in an empty or wholly corrupt database', async () => {
@@ -70,10 +81,10 @@ describe('AutosaveStore', () => {
   it('persists across connections to the same database', async () => {
     const f = new IDBFactory();
     const a = new AutosaveStore(f, 3, SCENARIO_IDS);
-    await a.save(project('dodge'));
+    await a.save(project('crawl'));
     a.close();
     const b = new AutosaveStore(f, 3, SCENARIO_IDS);
-    expect((await b.recover()).project?.scenario).toBe('dodge');
+    expect((await b.recover()).project?.scenario).toBe('crawl');
   });
 });
 

@@ -31,6 +31,12 @@ export interface KeyContact {
    * key pose's configuration puts the end-effector.
    */
   position?: [number, number, number];
+  /**
+   * True when the scenario does not state this contact and `active` is what the planner's contact
+   * detection found (the planner detects it again when planning). Editing the contact makes it
+   * stated (the flag goes).
+   */
+  detected?: boolean;
 }
 
 /** A key pose: a configuration of the character with its contacts, and the time to the next one. */
@@ -136,6 +142,8 @@ export class ProjectError extends Error {
   }
 }
 
+import { migrateScenario } from './scenarios';
+
 type Json = unknown;
 const isObj = (v: Json): v is Record<string, Json> => typeof v === 'object' && v !== null && !Array.isArray(v);
 const isNum = (v: Json): v is number => typeof v === 'number' && Number.isFinite(v);
@@ -167,7 +175,7 @@ function describe(v: Json): string {
 /**
  * Checks parsed JSON against the format and returns a clean copy (unknown fields dropped).
  * Throws a `ProjectError` naming the first wrong field. `knownScenarios`, when given, must
- * contain the project's scenario.
+ * contain the project's scenario; a legacy id (`LEGACY_SCENARIOS`) becomes its replacement.
  */
 export function validateProject(v: Json, knownScenarios?: readonly string[]): Project {
   if (!isObj(v)) throw new ProjectError('', `a project must be a JSON object, got ${describe(v)}`);
@@ -175,7 +183,8 @@ export function validateProject(v: Json, knownScenarios?: readonly string[]): Pr
   if (v.version !== PROJECT_VERSION) {
     throw new ProjectError('version', `must be ${PROJECT_VERSION} (this app reads version ${PROJECT_VERSION}), got ${describe(v.version)}`);
   }
-  const scenario = str(v.scenario, 'scenario');
+  let scenario = str(v.scenario, 'scenario');
+  if (knownScenarios) scenario = migrateScenario(scenario, knownScenarios);
   if (knownScenarios && !knownScenarios.includes(scenario)) {
     throw new ProjectError('scenario', `must be one of ${knownScenarios.map((s) => `"${s}"`).join(', ')}, got "${scenario}"`);
   }
@@ -209,6 +218,10 @@ export function validateProject(v: Json, knownScenarios?: readonly string[]): Pr
       if (typeof c.active !== 'boolean') throw new ProjectError(`${cat}.active`, `must be true or false, got ${describe(c.active)}`);
       const out: KeyContact = { limb, active: c.active };
       if (c.position !== undefined) out.position = vec3(c.position, `${cat}.position`);
+      if (c.detected !== undefined) {
+        if (typeof c.detected !== 'boolean') throw new ProjectError(`${cat}.detected`, `must be true or false, got ${describe(c.detected)}`);
+        if (c.detected) out.detected = true;
+      }
       return out;
     });
     const duration = num(k.duration, `${at}.duration`, 1e-3, 3600, 's');

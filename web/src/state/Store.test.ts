@@ -4,12 +4,15 @@ import {
   setDuration, setScenario, toggleContact,
 } from './commands';
 import { isContactActive, newProject, parseProject, type Project, ProjectError, serialiseProject, validateProject } from './Project';
-import { SCENARIO_IDS } from './scenarios';
+import { readFileSync } from 'node:fs';
+import { parseScenarioIndex } from './scenarios';
+
+const SCENARIO_IDS = parseScenarioIndex(JSON.parse(readFileSync('public/scenarios/index.json', 'utf8'))).map((s) => s.name);
 import { Store } from './Store';
 
 /** A project with three distinguishable key poses k1, k2, k3. */
 function sample(): Project {
-  const p = newProject('flat');
+  const p = newProject('walk');
   return {
     ...p,
     keyPoses: [
@@ -79,11 +82,32 @@ describe('commands undo and redo', () => {
   it('set scenario', () => {
     expect(roundTrip((p) => setScenario(p, 'truck')).after.scenario).toBe('truck');
   });
+  it('set scenario with its key poses: undo brings back both', () => {
+    const poses = [
+      { id: 'k1', q: [1, 2], contacts: [{ limb: 'left_hand' as const, active: true, detected: true }], duration: 2 },
+      { id: 'k2', q: [3, 4], contacts: [], duration: 1 },
+    ];
+    const { after } = roundTrip((p) => setScenario(p, 'climb', poses));
+    expect(after.scenario).toBe('climb');
+    expect(after.keyPoses).toEqual(poses);
+  });
+  it('toggling a detected contact makes it stated', () => {
+    const p = sample();
+    const withDetected = { ...p, keyPoses: [{ ...p.keyPoses[0], contacts: [{ limb: 'left_foot' as const, active: true, detected: true }] }, ...p.keyPoses.slice(1)] };
+    const s = new Store(withDetected);
+    s.run(toggleContact(s.project, 'k1', 'left_foot'));
+    expect(s.project.keyPoses[0].contacts[0]).toEqual({ limb: 'left_foot', active: false });
+    expect(validateProject(JSON.parse(JSON.stringify(withDetected)), SCENARIO_IDS).keyPoses[0].contacts[0].detected).toBe(true);
+  });
+  it('a legacy scenario id opens in its replacement', () => {
+    expect(validateProject({ ...sample(), scenario: 'flat' }, SCENARIO_IDS).scenario).toBe('walk');
+    expect(validateProject({ ...sample(), scenario: 'stepladder' }, SCENARIO_IDS).scenario).toBe('climb');
+  });
   it('replace project (open a file)', () => {
-    expect(roundTrip((p) => replaceProject(p, newProject('dodge'), 'Open x')).after.scenario).toBe('dodge');
+    expect(roundTrip((p) => replaceProject(p, newProject('crawl'), 'Open x')).after.scenario).toBe('crawl');
   });
   it('guards: last pose cannot be deleted, ends cannot move out', () => {
-    const one = newProject('flat');
+    const one = newProject('walk');
     expect(canDelete(one)).toBe(false);
     expect(() => deleteKeyPose(one, 'k1')).toThrow(/at least one/);
     expect(canMove(sample(), 'k1', -1)).toBe(false);
@@ -114,7 +138,7 @@ describe('store', () => {
     s.undo();
     s.redo();
     s.select('k3');
-    s.load(newProject('flat'));
+    s.load(newProject('walk'));
     off();
     s.select('k1');
     expect(kinds).toEqual(['do:true', 'undo:true', 'redo:true', 'select:false', 'load:true']);

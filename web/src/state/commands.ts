@@ -134,7 +134,7 @@ export function toggleContact(p: Project, id: string, limb: Limb): Command {
   const before = p.keyPoses[i].contacts;
   const old = before.find((c) => c.limb === limb);
   const after: KeyContact[] = old
-    ? before.map((c) => (c.limb === limb ? { ...c, active: !c.active } : c))
+    ? before.map((c) => (c.limb === limb ? stated({ ...c, active: !c.active }) : c))
     : [...before, { limb, active: true }];
   const on = !(old?.active ?? false);
   return {
@@ -144,13 +144,24 @@ export function toggleContact(p: Project, id: string, limb: Limb): Command {
   };
 }
 
-/** Changes the scenario. */
-export function setScenario(p: Project, scenario: string): Command {
-  const before = p.scenario;
+/** The contact without the `detected` flag: the user stated it. */
+function stated(c: KeyContact): KeyContact {
+  const { detected: _, ...rest } = c;
+  return rest;
+}
+
+/**
+ * Changes the scenario; with `keyPoses` (the new scenario's own), the key poses too. Undo brings
+ * back the scenario and the key poses as they were.
+ */
+export function setScenario(p: Project, scenario: string, keyPoses?: KeyPose[]): Command {
+  const before = p.scenario, beforePoses = p.keyPoses;
   return {
     label: `Change scenario to ${scenario}`,
-    do: (s) => ({ ...s, scenario }),
-    undo: (s) => ({ ...s, scenario: before }),
+    selectAfterDo: keyPoses?.[0]?.id,
+    selectAfterUndo: keyPoses ? beforePoses[0]?.id : undefined,
+    do: (s) => ({ ...s, scenario, ...(keyPoses ? { keyPoses } : {}) }),
+    undo: (s) => ({ ...s, scenario: before, ...(keyPoses ? { keyPoses: beforePoses } : {}) }),
   };
 }
 

@@ -1,5 +1,6 @@
 /** The "Metrics" table: summary figures of the loaded motion (a dash for each before one is loaded). */
 import type { Motion } from '../planner/motion';
+import type { PlanReport } from '../planner/protocol';
 import { motionSummary } from '../plots/series';
 import { byId, el } from './el';
 
@@ -15,16 +16,31 @@ const ROWS: { key: string; label: string; title: string; value: (s: ReturnType<t
   { key: 'torque', label: 'Mean torque cost', title: 'Mean over frames of the sum of squared joint torques', value: (s) => `${s.meanTorqueCost.toExponential(2)} N²·m²` },
 ];
 
+/** Rows from the planner's own summary (result.json `metrics` and `timings_ms`). */
+const REPORT_ROWS: { key: string; label: string; title: string; value: (r: PlanReport) => string }[] = [
+  { key: 'planTime', label: 'Planning time', title: 'Wall time of the plan in the planner (result.json timings_ms.total)', value: (r) => `${(r.timings_ms.total / 1000).toFixed(2)} s` },
+  { key: 'rmsResidual', label: 'RMS residual', title: 'Root mean square force balance residual over frames, % of body weight (planner summary)', value: (r) => `${r.metrics.rms_force_residual_pct_weight.toFixed(2)} % BW` },
+  { key: 'slip', label: 'Max contact slip', title: 'Largest distance of a held contact point from its target (planner summary)', value: (r) => `${(r.metrics.max_contact_slip_m * 1000).toFixed(1)} mm` },
+  { key: 'cones', label: 'Friction cone violations', title: 'Contact forces outside their friction cone (planner summary)', value: (r) => String(r.metrics.friction_cone_violations) },
+  { key: 'limits', label: 'Limit violations', title: 'Joints outside their position limits / over their torque limit (planner summary)', value: (r) => `${r.metrics.joint_limit_violations} / ${r.metrics.torque_limit_violations}` },
+  { key: 'rmsTorque', label: 'RMS torque', title: 'RMS over frames of the RMS actuated joint torque (planner summary)', value: (r) => `${r.metrics.rms_torque_nm.toFixed(1)} N·m` },
+];
+
 export class MetricsPanel {
   private readonly cells = new Map<string, HTMLTableCellElement>();
 
   constructor() {
     const body = byId<HTMLTableElement>('metrics').tBodies[0];
-    for (const r of ROWS) {
+    for (const r of [...ROWS, ...REPORT_ROWS]) {
       const td = el('td', { 'data-metric': r.key }, '—');
       this.cells.set(r.key, td);
       body.append(el('tr', { title: r.title }, el('th', { scope: 'row' }, r.label), td));
     }
+  }
+
+  /** The planner's summary of the shown plan (null: none, e.g. a key pose is shown). */
+  setReport(r: PlanReport | null) {
+    for (const row of REPORT_ROWS) this.cells.get(row.key)!.textContent = r ? row.value(r) : '—';
   }
 
   setMotion(m: Motion | null) {

@@ -5,7 +5,6 @@
  */
 import { replaceProject } from '../state/commands';
 import { parseProject, type Project, ProjectError, serialiseProject } from '../state/Project';
-import { SCENARIO_IDS } from '../state/scenarios';
 import type { Store } from '../state/Store';
 import type { Alerts } from './Alerts';
 import { byId } from './el';
@@ -21,7 +20,8 @@ export class ProjectFiles {
   private readonly drop = byId<HTMLDivElement>('drop');
   private dragDepth = 0;
 
-  constructor(private readonly store: Store, private readonly alerts: Alerts) {
+  /** `scenarios`: the scenario ids a project may name (the fetched list). */
+  constructor(private readonly store: Store, private readonly alerts: Alerts, private readonly scenarios: readonly string[]) {
     byId<HTMLButtonElement>('save').onclick = () => this.save();
     byId<HTMLButtonElement>('open').onclick = () => this.input.click();
     this.input.onchange = () => {
@@ -69,7 +69,7 @@ export class ProjectFiles {
     let project: Project;
     try {
       if (file.size > 20 * 1024 * 1024) throw new Error(`is ${(file.size / 1048576).toFixed(0)} MB; a project file is far smaller`);
-      project = parseProject(await file.text(), SCENARIO_IDS);
+      project = parseProject(await file.text(), this.scenarios);
     } catch (e) {
       const why = e instanceof ProjectError && e.path ? `Field ${e.path} ${e.problem}.`
         : `The file ${e instanceof ProjectError ? e.problem : e instanceof Error ? e.message : String(e)}.`;

@@ -17,6 +17,11 @@ export class Viewport {
   readonly camera: THREE.PerspectiveCamera;
   readonly controls: OrbitControls;
   character: THREE.Object3D | null = null;
+  /** The scenario's scene (in `world`, planner coordinates), if one is set. */
+  sceneMesh: THREE.Mesh | null = null;
+  private ground!: THREE.Mesh;
+  private grid!: THREE.GridHelper;
+  private sun!: THREE.DirectionalLight;
   private readonly resizeObserver: ResizeObserver;
   private frameRequested = false;
 
@@ -49,6 +54,7 @@ export class Viewport {
   private addLightsAndGround() {
     this.scene.add(new THREE.HemisphereLight(0xf4f7ff, 0x8a8378, 1.6));
     const sun = new THREE.DirectionalLight(0xffffff, 2.2);
+    this.sun = sun;
     sun.position.set(4, 8, 5);
     sun.castShadow = true;
     sun.shadow.mapSize.set(2048, 2048);
@@ -64,11 +70,70 @@ export class Viewport {
     ground.rotation.x = -Math.PI / 2;
     ground.receiveShadow = true;
     ground.name = 'ground';
+    this.ground = ground;
     this.scene.add(ground);
     const grid = new THREE.GridHelper(20, 20, 0x6d7885, 0xa4adb8);
     grid.position.y = 0.001;
     grid.name = 'grid';
+    this.grid = grid;
     this.scene.add(grid);
+    this.scene.add(sun.target);
+  }
+
+  /**
+   * Shows a scenario's scene: triangles in planner coordinates (z-up, m) drawn in `world` with a
+   * neutral material and shadows, and the ground (with its grid) at the scene's floor height
+   * (`groundZ`, planner z; 0 when the scene has none). Replaces the previous scene.
+   */
+  setScene(positions: Float64Array, indices: Uint32Array, groundZ: number | null) {
+    if (this.sceneMesh) {
+      this.world.remove(this.sceneMesh);
+      this.sceneMesh.geometry.dispose();
+      (this.sceneMesh.material as THREE.Material).dispose();
+      this.sceneMesh = null;
+    }
+    const z = groundZ ?? 0;
+    this.ground.position.y = z;
+    this.grid.position.y = z + 0.001;
+    let box = new THREE.Box3(new THREE.Vector3(-2, -2, z), new THREE.Vector3(2, 2, z + 2));
+    if (indices.length >= 3) {
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(positions), 3));
+      g.setIndex(new THREE.BufferAttribute(new Uint32Array(indices), 1));
+      const flat = g.toNonIndexed(); // one normal per face: the scenes are boxes and quads
+      g.dispose();
+      flat.computeVertexNormals();
+      flat.computeBoundingBox();
+      const mesh = new THREE.Mesh(flat, new THREE.MeshStandardMaterial({
+        color: 0xb8b2a7, roughness: 0.85, metalness: 0, side: THREE.DoubleSide,
+        polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
+      }));
+      mesh.castShadow = true;
+      mesh.receiveShadow = true;
+      mesh.name = 'scene';
+      this.world.add(mesh);
+      this.sceneMesh = mesh;
+      box = box.union(flat.boundingBox!);
+    }
+    // Fit the sun's shadow camera to the scene (planner box → three.js: (x, z, −y)).
+    const c = box.getCenter(new THREE.Vector3()), r = Math.max(3, 0.5 * box.getSize(new THREE.Vector3()).length());
+    const target = new THREE.Vector3(c.x, c.z, -c.y);
+    this.sun.target.position.copy(target);
+    this.sun.position.copy(target).add(new THREE.Vector3(4, 8, 5).normalize().multiplyScalar(r * 2.5));
+    const s = this.sun.shadow.camera;
+    s.left = -r; s.right = r; s.top = r; s.bottom = -r; s.near = 0.1; s.far = r * 5;
+    s.updateProjectionMatrix();
+    this.requestRender();
+  }
+
+  /** Number of scene triangles drawn (0 without a scene mesh). */
+  get sceneTriangles(): number {
+    return this.sceneMesh ? this.sceneMesh.geometry.getAttribute('position').count / 3 : 0;
+  }
+
+  setSceneVisible(v: boolean) {
+    if (this.sceneMesh) this.sceneMesh.visible = v;
+    this.requestRender();
   }
 
   /** Loads a glTF/GLB character, scales it to `height` metres and stands it on the ground. */
@@ -96,10 +161,12 @@ export class Viewport {
     return root;
   }
 
-  /** The character's bounding box on screen, in CSS pixels relative to the canvas. */
-  characterScreenBox(): { x: number; y: number; width: number; height: number } | null {
-    if (!this.character) return null;
-    const box = new THREE.Box3().setFromObject(this.character);
+  /** The character's (or `object`'s) bounding box on screen, in CSS pixels of the page. */
+  characterScreenBox(object: THREE.Object3D | null = this.character): { x: number; y: number; width: number; height: number } | null {
+    if (!object) return null;
+    object.updateWorldMatrix(true, true);
+    const box = new THREE.Box3().setFromObject(object);
+    if (box.isEmpty()) return null;
     const rect = this.renderer.domElement.getBoundingClientRect();
     let minX = Infinity, minY = Infinity, maxX = -Infinity, maxY = -Infinity;
     for (let i = 0; i < 8; i++) {

@@ -1,0 +1,219 @@
+/**
+ * Planning in the browser, end to end on the built-in scenarios: the worker loads the scenario
+ * (scene and character drawn), Plan runs the real planner (progress per phase, three snapshots,
+ * the result's metrics), Cancel stops it, and the exports download the plan's files.
+ */
+import { readFile } from 'node:fs/promises';
+import type { Page } from '@playwright/test';
+import { expect, test } from './fixtures';
+import { changedFraction, changedPixels, openApp, settle } from './helpers';
+
+test.use({ viewport: { width: 1280, height: 720 } });
+
+const poise = (page: Page) => ({
+  get: <T>(f: string) => page.evaluate((k) => k.split('.').reduce((o: any, p) => o?.[p], (window as any).poise) as T, f),
+});
+const status = (page: Page) => page.getByRole('status', { name: 'Planner status' });
+
+async function shot(page: Page) {
+  await settle(page);
+  await page.waitForTimeout(150);
+  return page.screenshot();
+}
+
+/** Clicks Plan and waits for the notice `planned`; returns the plan's summary. */
+async function planToEnd(page: Page) {
+  await page.getByRole('button', { name: 'Plan', exact: true }).click();
+  await expect(status(page)).toHaveAttribute('data-notice', 'planned', { timeout: 120_000 });
+  return page.evaluate(() => (window as any).poise.lastPlan);
+}
+
+test('the page opens on walk with the scene and the character standing in the first key pose', async ({ page }, testInfo) => {
+  const t0 = Date.now();
+  await openApp(page);
+  await page.evaluate(() => (window as any).poise.characterLoaded);
+  const openMs = Date.now() - t0;
+  testInfo.annotations.push({ type: 'timing', description: `walk drawn ${openMs} ms after navigation` });
+  expect(openMs).toBeLessThan(10_000);
+  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('walk');
+  expect(await poise(page).get('loadedScenario')).toBe('walk');
+  expect(await poise(page).get('shown')).toBe('pose');
+  // the key-pose panel lists the scenario's two poses with their (detected) foot contacts
+  const rows = page.getByRole('list', { name: 'Key pose timeline' }).getByRole('listitem');
+  await expect(rows).toHaveCount(2);
+  const project = await page.evaluate(() => (window as any).poise.store.project);
+  const nv = (await page.evaluate(() => (window as any).poise.planner.hello())) && project.keyPoses[0].q.length;
+  expect(nv).toBeGreaterThan(20);
+  for (const n of [1, 2]) {
+    await expect(page.getByRole('button', { name: `left foot contact in key pose ${n}` })).toHaveAttribute('aria-pressed', 'true');
+    await expect(page.getByRole('button', { name: `right foot contact in key pose ${n}` })).toHaveAttribute('aria-pressed', 'true');
+    await expect(page.getByRole('button', { name: `left hand contact in key pose ${n}` })).toHaveAttribute('aria-pressed', 'false');
+  }
+  await expect(page.locator('#frame')).toHaveText('1 / 1 · 0.00 s');
+
+  const box = await page.evaluate(() => (window as any).poise.characterScreenBox());
+  expect(box, 'the character has a place on screen').not.toBeNull();
+  expect(box.height).toBeGreaterThan(150);
+  const view = (await page.locator('#viewport').boundingBox())!;
+  expect(box.y).toBeGreaterThanOrEqual(view.y - 1);
+  expect(box.y + box.height).toBeLessThanOrEqual(view.y + view.height + 1);
+  await page.waitForTimeout(300); // orbit damping
+  const shown = await shot(page);
+  await page.screenshot({ path: testInfo.outputPath('walk-open.png') });
+  await page.evaluate(() => (window as any).poise.setCharacterVisible(false));
+  const hidden = await shot(page);
+  await page.evaluate(() => (window as any).poise.setCharacterVisible(true));
+  expect(changedFraction(shown, hidden, box), 'pixels of the character box that show the character').toBeGreaterThan(0.05);
+});
+
+test('Plan walk runs to the end: 64 frames, three snapshots, metrics, progress per phase; scrubbing and overlays draw', async ({ page }, testInfo) => {
+  await openApp(page);
+  await page.evaluate(() => (window as any).poise.characterLoaded);
+  const plan = await planToEnd(page);
+  testInfo.annotations.push({ type: 'timing', description: `walk plan ${plan.elapsedMs.toFixed(0)} ms in the worker (${plan.report.threads} threads)` });
+  console.log(`walk plan: ${plan.elapsedMs.toFixed(0)} ms, ${plan.report.threads} threads`);
+  expect(plan.cancelled).toBe(false);
+  expect(plan.frames).toBe(64);
+  expect(plan.report.frames).toBe(64);
+  await expect(page.locator('#frame')).toHaveText(/^1 \/ 64 · /);
+  expect(await poise(page).get('player.ghosts')).toEqual(['initial', 'collision-free']);
+  expect(await poise(page).get('shown')).toBe('plan');
+
+  // the metrics panel shows the planner's own numbers
+  const m = plan.report.metrics;
+  await expect(page.locator('#metrics td[data-metric="frames"]')).toHaveText(/^64 @ /);
+  await expect(page.locator('#metrics td[data-metric="rmsTorque"]')).toHaveText(`${m.rms_torque_nm.toFixed(1)} N·m`);
+  await expect(page.locator('#metrics td[data-metric="rmsResidual"]')).toHaveText(`${m.rms_force_residual_pct_weight.toFixed(2)} % BW`);
+  await expect(page.locator('#metrics td[data-metric="cones"]')).toHaveText(String(m.friction_cone_violations));
+  await expect(page.locator('#metrics td[data-metric="planTime"]')).toHaveText(`${(plan.report.timings_ms.total / 1000).toFixed(2)} s`);
+
+  // progress: messages came, every phase bar ended full
+  expect(await poise(page).get<number>('progress.events')).toBeGreaterThan(2);
+  const card = page.getByRole('region', { name: 'Planned' });
+  await expect(card).toBeVisible();
+  await expect(card).toHaveAttribute('data-phase', 'metrics');
+  for (const name of ['Repair key poses', 'Phase 1 · interpolation', 'Phase 2 · collision-free', 'Phase 3 · balance and torque', 'Metrics']) {
+    await expect(page.getByRole('progressbar', { name })).toHaveAttribute('aria-valuenow', '100');
+  }
+  await page.screenshot({ path: testInfo.outputPath('walk-planned.png') });
+
+  // scrubbing changes the drawn frame; overlays draw
+  const view = (await page.locator('#viewport').boundingBox())!;
+  const first = await shot(page);
+  await page.getByRole('slider', { name: 'Time' }).fill(String(plan.report.per_frame.t[40]));
+  await expect.poll(() => poise(page).get<number>('player.frame')).toBe(40);
+  const later = await shot(page);
+  await page.screenshot({ path: testInfo.outputPath('walk-frame40.png') });
+  expect(changedFraction(first, later, view), 'frame 40 differs from frame 0').toBeGreaterThan(0.002);
+  for (const id of ['forces', 'com', 'support', 'ghosts']) {
+    await page.evaluate((i) => (window as any).poise.player.setOverlay(i, false), id);
+    const off = await shot(page);
+    await page.evaluate((i) => (window as any).poise.player.setOverlay(i, true), id);
+    const on = await shot(page);
+    expect(changedPixels(off, on, view, 20).changed, `overlay ${id} draws on the planned motion`).toBeGreaterThan(100);
+  }
+  await page.screenshot({ path: testInfo.outputPath('walk-overlays.png') });
+});
+
+test('exports of the plan download: motion CSV (header, 64 frames), GLB, BVH, URDF, result JSON', async ({ page }, testInfo) => {
+  await openApp(page);
+  await expect(page.getByRole('button', { name: 'Motion CSV' })).toBeDisabled();
+  await planToEnd(page);
+  const download = async (name: string) => {
+    const d = page.waitForEvent('download');
+    await page.getByRole('button', { name, exact: true }).click();
+    const file = await d;
+    const path = testInfo.outputPath(file.suggestedFilename());
+    await file.saveAs(path);
+    return { name: file.suggestedFilename(), bytes: await readFile(path) };
+  };
+  const csv = await download('Motion CSV');
+  expect(csv.name).toBe('poise-walk.csv');
+  const text = csv.bytes.toString('utf8');
+  expect(text.startsWith('t,base_x,base_y,base_z,base_qx')).toBe(true);
+  expect(text.trimEnd().split('\n')).toHaveLength(65);
+  const glb = await download('GLB animation');
+  expect(glb.name).toBe('poise-walk.glb');
+  expect(glb.bytes.subarray(0, 4).toString('latin1')).toBe('glTF');
+  const bvh = await download('BVH');
+  expect(bvh.name).toBe('poise-walk.bvh');
+  expect(bvh.bytes.toString('utf8')).toMatch(/^HIERARCHY[\s\S]*Frames: 64/);
+  const urdf = await download('URDF');
+  expect(urdf.bytes.toString('utf8')).toContain('<robot');
+  const json = await download('Result JSON');
+  expect(json.name).toBe('poise-walk.result.json');
+  expect(JSON.parse(json.bytes.toString('utf8'))).toMatchObject({ format: 'poise-result', scenario: 'walk', frames: 64 });
+});
+
+test('switching the scenario to climb loads its scene and key poses; undo goes back to walk', async ({ page }, testInfo) => {
+  await openApp(page);
+  await page.evaluate(() => (window as any).poise.characterLoaded);
+  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('climb');
+  await expect.poll(() => poise(page).get('loadedScenario'), { timeout: 30_000 }).toBe('climb');
+  await expect.poll(() => poise(page).get('shown')).toBe('pose');
+  expect(await poise(page).get<number>('sceneTriangles')).toBeGreaterThan(10);
+  const rows = page.getByRole('list', { name: 'Key pose timeline' }).getByRole('listitem');
+  expect(await rows.count()).toBeGreaterThan(2);
+  await page.waitForTimeout(300);
+  const view = (await page.locator('#viewport').boundingBox())!;
+  const withScene = await shot(page);
+  await page.screenshot({ path: testInfo.outputPath('climb-open.png') });
+  await page.evaluate(() => (window as any).poise.setSceneVisible(false));
+  const without = await shot(page);
+  await page.evaluate(() => (window as any).poise.setSceneVisible(true));
+  expect(changedFraction(withScene, without, view), 'the climbing wall covers part of the view').toBeGreaterThan(0.03);
+  const box = await page.evaluate(() => (window as any).poise.characterScreenBox());
+  expect(box.height).toBeGreaterThan(60);
+
+  await page.getByRole('button', { name: 'Undo' }).click();
+  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('walk');
+  await expect.poll(() => poise(page).get('loadedScenario'), { timeout: 30_000 }).toBe('walk');
+  await expect(rows).toHaveCount(2);
+  await expect.poll(() => poise(page).get<number>('sceneTriangles')).toBe(0);
+});
+
+for (const isolated of [true, false]) {
+  test(`Cancel during a climb plan stops within a second and walk plans afterwards (${isolated ? 'threads' : 'single-threaded'})`, async ({ page }, testInfo) => {
+    await openApp(page, isolated ? '/' : 'http://127.0.0.1:4174/');
+    await page.getByRole('combobox', { name: 'Scenario' }).selectOption('climb');
+    await expect.poll(() => poise(page).get('loadedScenario'), { timeout: 30_000 }).toBe('climb');
+    await page.getByRole('button', { name: 'Plan', exact: true }).click();
+    await expect(status(page)).toHaveAttribute('data-notice', 'planning');
+    if (isolated) await expect.poll(() => poise(page).get<number>('progress.events'), { timeout: 30_000 }).toBeGreaterThan(3);
+    else await page.waitForTimeout(1500);
+    await page.screenshot({ path: testInfo.outputPath(`climb-planning-${isolated ? 'mt' : 'st'}.png`) });
+    const t0 = Date.now();
+    await page.getByRole('button', { name: 'Cancel' }).click();
+    await expect(status(page)).toHaveAttribute('data-notice', 'cancelled', { timeout: 1000 });
+    const stopMs = Date.now() - t0;
+    testInfo.annotations.push({ type: 'timing', description: `cancel took ${stopMs} ms` });
+    await expect(page.getByRole('button', { name: 'Plan', exact: true })).toBeEnabled();
+    if (isolated) {
+      // the plan came back with its best so far, flagged
+      const r = await page.evaluate(() => (window as any).poise.lastPlan);
+      expect(r.cancelled).toBe(true);
+      expect(r.report.cancelled).toBe(true);
+      await expect(page.getByRole('region', { name: /^Cancelled/ })).toBeVisible();
+      expect(await poise(page).get('player.ghosts')).toEqual(['initial', 'collision-free']);
+    }
+    await page.screenshot({ path: testInfo.outputPath(`climb-cancelled-${isolated ? 'mt' : 'st'}.png`) });
+    // the app keeps working: walk plans
+    await page.getByRole('combobox', { name: 'Scenario' }).selectOption('walk');
+    await expect.poll(() => poise(page).get('loadedScenario'), { timeout: 30_000 }).toBe('walk');
+    const plan = await planToEnd(page);
+    expect(plan.frames).toBe(64);
+    console.log(`walk plan after cancel (${isolated ? 'threads' : 'single'}): ${plan.elapsedMs.toFixed(0)} ms`);
+  });
+}
+
+test('a full climb plan in the threaded build (timing)', async ({ page }, testInfo) => {
+  test.setTimeout(180_000);
+  await openApp(page);
+  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('climb');
+  await expect.poll(() => poise(page).get('loadedScenario'), { timeout: 30_000 }).toBe('climb');
+  const plan = await planToEnd(page);
+  console.log(`climb plan: ${plan.elapsedMs.toFixed(0)} ms, ${plan.report.threads} threads, ${plan.frames} frames`);
+  testInfo.annotations.push({ type: 'timing', description: `climb plan ${plan.elapsedMs.toFixed(0)} ms` });
+  expect(plan.frames).toBe(plan.report.frames);
+  await page.screenshot({ path: testInfo.outputPath('climb-planned.png') });
+});
