@@ -92,7 +92,7 @@ test('Plan walk runs to the end: 64 frames, three snapshots, metrics, progress p
   const card = page.getByRole('region', { name: 'Planned' });
   await expect(card).toBeVisible();
   await expect(card).toHaveAttribute('data-phase', 'metrics');
-  for (const name of ['Repair key poses', 'Phase 1 · interpolation', 'Phase 2 · collision-free', 'Phase 3 · balance and torque', 'Metrics']) {
+  for (const name of ['Repair key poses', 'Phase 1 · interpolate', 'Phase 2 · collision-free', 'Phase 3 · balance', 'Metrics']) {
     await expect(page.getByRole('progressbar', { name })).toHaveAttribute('aria-valuenow', '100');
   }
   await page.screenshot({ path: testInfo.outputPath('walk-planned.png') });
@@ -105,7 +105,7 @@ test('Plan walk runs to the end: 64 frames, three snapshots, metrics, progress p
   const later = await shot(page);
   await page.screenshot({ path: testInfo.outputPath('walk-frame40.png') });
   expect(changedFraction(first, later, view), 'frame 40 differs from frame 0').toBeGreaterThan(0.002);
-  for (const id of ['forces', 'com', 'support', 'ghosts']) {
+  for (const id of ['forces', 'com', 'contacts', 'ghosts']) {
     await page.evaluate((i) => (window as any).poise.player.setOverlay(i, false), id);
     const off = await shot(page);
     await page.evaluate((i) => (window as any).poise.player.setOverlay(i, true), id);

@@ -8,9 +8,9 @@ import { byId, el } from './el';
 
 const LABELS: Record<Phase, string> = {
   repair: 'Repair key poses',
-  phase1: 'Phase 1 · interpolation',
+  phase1: 'Phase 1 · interpolate',
   phase2: 'Phase 2 · collision-free',
-  phase3: 'Phase 3 · balance and torque',
+  phase3: 'Phase 3 · balance',
   metrics: 'Metrics',
 };
 
