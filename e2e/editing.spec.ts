@@ -1,12 +1,14 @@
 import { readFile } from 'node:fs/promises';
 import { expect, test } from './fixtures';
-import { openApp } from './helpers';
+import { onePoseProject, openApp, pickScenario } from './helpers';
 
 const project = (page: import('@playwright/test').Page) => page.evaluate(() => (window as any).poise.store.project);
 const rows = (page: import('@playwright/test').Page) => page.getByRole('list', { name: 'Key pose timeline' }).getByRole('listitem');
 
 test('key-pose edits undo and redo with buttons and Ctrl+Z / Ctrl+Shift+Z / Ctrl+Y', async ({ page }) => {
   await openApp(page);
+  await expect(rows(page)).toHaveCount(2); // walk's two key poses
+  await onePoseProject(page);
   await expect(rows(page)).toHaveCount(1);
   await page.getByRole('button', { name: 'Add key pose' }).click();
   await page.getByRole('button', { name: 'Duplicate key pose' }).click();
@@ -44,9 +46,11 @@ test('key-pose edits undo and redo with buttons and Ctrl+Z / Ctrl+Shift+Z / Ctrl
   await expect(page.getByRole('button', { name: 'Move key pose up' })).toBeDisabled();
 
   // Ctrl+Z works with the scenario select focused (it has no undo of its own)
-  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('dodge');
+  await pickScenario(page, 'suitcase');
   await page.getByRole('combobox', { name: 'Scenario' }).press('Control+z');
-  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('flat');
+  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('walk');
+  await expect.poll(() => page.evaluate(() => (window as any).poise.loadedScenario)).toBe('walk');
+  await expect(rows(page)).toHaveCount(3);
 
   // typing in a field: Ctrl+Z belongs to the field, not the project
   const before = await project(page);
@@ -58,7 +62,7 @@ test('key-pose edits undo and redo with buttons and Ctrl+Z / Ctrl+Shift+Z / Ctrl
 
 test('save a project, open it again, reload and find it autosaved', async ({ page }, testInfo) => {
   await openApp(page);
-  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('truck');
+  await pickScenario(page, 'suitcase');
   await page.getByRole('button', { name: 'Add key pose' }).click();
   await page.getByRole('button', { name: 'right hand contact in key pose 2' }).click();
   await page.getByRole('spinbutton', { name: 'Duration after key pose 1 (s)' }).fill('1.75');
@@ -68,34 +72,38 @@ test('save a project, open it again, reload and find it autosaved', async ({ pag
   const downloading = page.waitForEvent('download');
   await page.getByRole('button', { name: 'Save project' }).click();
   const download = await downloading;
-  expect(download.suggestedFilename()).toMatch(/^poise-truck-\d{4}-\d\d-\d\d\.poise\.json$/);
+  expect(download.suggestedFilename()).toMatch(/^poise-suitcase-\d{4}-\d\d-\d\d\.poise\.json$/);
   const file = testInfo.outputPath('saved.poise.json');
   await download.saveAs(file);
   const text = await readFile(file, 'utf8');
   expect(JSON.parse(text)).toEqual(saved);
-  expect(JSON.parse(text)).toMatchObject({ format: 'poise-project', version: 1, scenario: 'truck' });
+  expect(JSON.parse(text)).toMatchObject({ format: 'poise-project', version: 1, scenario: 'suitcase' });
 
   // change everything, then open the saved file with the picker
-  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('dodge');
+  await pickScenario(page, 'crawl');
   await page.getByRole('button', { name: 'Delete key pose' }).click();
   expect(await project(page)).not.toEqual(saved);
   await page.locator('#open-file').setInputFiles(file);
   await expect.poll(() => project(page)).toEqual(saved);
-  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('truck');
+  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('suitcase');
+  await expect.poll(() => page.evaluate(() => (window as any).poise.loadedScenario)).toBe('suitcase');
+  expect(await project(page)).toEqual(saved); // the opened key poses are kept, not replaced by the scenario's
   // opening is undoable
   await page.keyboard.press('Control+z');
-  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('dodge');
+  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('crawl');
   await page.keyboard.press('Control+Shift+Z');
+  await expect.poll(() => page.evaluate(() => (window as any).poise.loadedScenario)).toBe('suitcase');
 
   // drag and drop opens too
-  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('flat');
+  await pickScenario(page, 'walk');
   const dt = await page.evaluateHandle((t) => {
     const d = new DataTransfer();
     d.items.add(new File([t], 'dropped.poise.json', { type: 'application/json' }));
     return d;
   }, text);
   await page.dispatchEvent('body', 'drop', { dataTransfer: dt });
-  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('truck');
+  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('suitcase');
+  await expect.poll(() => project(page)).toEqual(saved);
 
   // autosave (about a second after the last edit), then reload
   await expect(page.locator('#autosave')).toHaveAttribute('data-state', 'saved', { timeout: 5000 });
@@ -103,7 +111,7 @@ test('save a project, open it again, reload and find it autosaved', async ({ pag
   await page.evaluate(() => (window as any).poise.restored);
   expect(await project(page)).toEqual(saved);
   await expect(page.locator('#autosave')).toHaveAttribute('data-state', 'restored');
-  await expect(rows(page)).toHaveCount(2);
+  await expect(rows(page)).toHaveCount(saved.keyPoses.length);
   await expect(page.getByRole('button', { name: 'right hand contact in key pose 2' })).toHaveAttribute('aria-pressed', 'true');
 });
 
@@ -131,9 +139,9 @@ test('a malformed project file shows an alert naming the file and the field; the
 
 test('a corrupted newest autosave offers the previous good one', async ({ page }, testInfo) => {
   await openApp(page);
-  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('tunnel');
+  await pickScenario(page, 'suitcase');
   await page.evaluate(() => (window as any).poise.flushAutosave());
-  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('stepladder');
+  await pickScenario(page, 'climb');
   await page.evaluate(() => (window as any).poise.flushAutosave());
   await page.evaluate(async () => {
     const a = (window as any).poise.autosave;
@@ -147,11 +155,11 @@ test('a corrupted newest autosave offers the previous good one', async ({ page }
   await page.screenshot({ path: testInfo.outputPath('restore-dialog.png') });
   await dialog.getByRole('button', { name: 'Restore' }).click();
   await page.evaluate(() => (window as any).poise.restored);
-  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('tunnel');
+  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('suitcase');
   await expect(dialog).toBeHidden();
 
   await page.reload(); // the restored project is the newest good one now? no edit yet: the dialog comes again
   await page.getByRole('dialog').getByRole('button', { name: 'Start fresh' }).click();
   await page.evaluate(() => (window as any).poise.restored);
-  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('flat');
+  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('walk');
 });

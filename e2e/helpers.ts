@@ -1,5 +1,5 @@
 /** Shared helpers of the e2e tests: pixel comparison of screenshots, the test motion loader. */
-import type { Page } from '@playwright/test';
+import { expect, type Page } from '@playwright/test';
 import { PNG } from 'pngjs';
 import { loadTestMotion } from './testMotion';
 
@@ -27,15 +27,32 @@ export function changedPixels(a: Buffer, b: Buffer, box: Box, threshold = 30) {
   return { changed, total };
 }
 
-/** Opens the app and waits for the planner and the autosave check. */
+/** Opens the app and waits for the planner, the autosave check and the scenario's first key pose on screen. */
 export async function openApp(page: Page, url = '/') {
   await page.goto(url);
   await page.getByRole('status', { name: 'Planner status' }).and(page.locator('[data-state="ready"]')).waitFor();
   await page.evaluate(() => (window as any).poise.restored);
+  await page.evaluate(() => (window as any).poise.characterLoaded);
 }
 
-/** Loads the test motion into the player (see testMotion.ts). */
+/** Picks a scenario and waits until the worker has loaded it and the project is in it. */
+export async function pickScenario(page: Page, name: string) {
+  await page.getByRole('combobox', { name: 'Scenario' }).selectOption(name);
+  await expect.poll(() => page.evaluate(() => [(window as any).poise.loadedScenario, (window as any).poise.store.project.scenario]), { timeout: 30_000 })
+    .toEqual([name, name]);
+}
+
+/** Replaces the project by one of a single rest-pose key pose (k1, both feet, 1 s) in `scenario`, without history. */
+export async function onePoseProject(page: Page, scenario = 'walk') {
+  await page.evaluate((sc) => {
+    const store = (window as any).poise.store;
+    store.load({ ...store.project, scenario: sc, keyPoses: [{ id: 'k1', q: [], contacts: [{ limb: 'left_foot', active: true }, { limb: 'right_foot', active: true }], duration: 1 }] });
+  }, scenario);
+}
+
+/** Loads the test motion into the player (see testMotion.ts); it stands on z = 0, so the scenario's scene goes. */
 export async function loadMotion(page: Page, ghosts = false) {
+  await page.evaluate(() => (window as any).poise.viewport.setScene(new Float64Array(0), new Uint32Array(0), null));
   return page.evaluate(loadTestMotion, { ghosts });
 }
 

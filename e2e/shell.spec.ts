@@ -25,7 +25,7 @@ test('the character is drawn on the grid', async ({ page }, testInfo) => {
   await page.goto('/');
   await plannerStatus(page);
   await page.evaluate(() => (window as any).poise.characterLoaded);
-  const box = await page.evaluate(() => (window as any).poise.viewport.characterScreenBox());
+  const box = await page.evaluate(() => (window as any).poise.characterScreenBox());
   expect(box, 'the character has a place on screen').not.toBeNull();
   expect(box.height).toBeGreaterThan(100);
 

@@ -159,7 +159,9 @@ player.subscribe(() => {
 player.clock.subscribe((c) => plots.setTime(c.time));
 
 /** What the player shows: a key pose of the loaded scenario, or a plan. */
-let shown: 'none' | 'pose' | 'plan' = 'none';
+let shown: 'none' | 'pose' | 'plan' | 'external' = 'none';
+/** Whether the view shows something the session's key poses must not replace (a plan, or a motion loaded from outside). */
+const viewKept = () => shown === 'plan' || shown === 'external';
 let lastPlan: PlanResult | null = null;
 const exportButtons = [...byId<HTMLDivElement>('exports').querySelectorAll<HTMLButtonElement>('button[data-format]')];
 function setExportsEnabled(on: boolean) {
@@ -216,18 +218,22 @@ function ensureSession(name: string): Promise<LoadedScenario> {
   return promise;
 }
 
-/** After the session for the project's scenario is loaded: adopt its key poses if the project has none of its own, show the selected one. */
-async function syncSession(): Promise<void> {
+/**
+ * After the session for the project's scenario is loaded: with `adopt`, take its key poses if the
+ * project has none of its own (only rest-pose placeholders: a new project, or one of an earlier
+ * version); then show the selected key pose. Undo and redo never adopt (they restore poses).
+ */
+async function syncSession(adopt: boolean): Promise<void> {
   const name = store.project.scenario;
   const i = await ensureSession(name);
   if (store.project.scenario !== name) return; // changed meanwhile; that change syncs itself
-  if (store.project.keyPoses.every((k) => k.q.length === 0)) {
+  if (adopt && store.project.keyPoses.every((k) => k.q.length === 0)) {
     // A new project (or one of an earlier version): its key poses are rest-pose placeholders.
     const next = { ...store.project, keyPoses: toProjectPoses(i.keyPoses) };
     if (store.canUndo || store.canRedo) store.run(replaceProject(store.project, next, `Use the key poses of ${name}`));
     else store.load(next);
   }
-  if (shown !== 'plan') await showSelectedPose();
+  if (!viewKept()) await showSelectedPose();
 }
 
 let poseToken = 0;
@@ -245,7 +251,7 @@ async function showSelectedPose() {
     if (token === poseToken) showNotice(`Cannot show key pose ${index + 1}: ${message(e)}`, 'pose-failed');
     return;
   }
-  if (token !== poseToken || shown === 'plan' || loaded?.name !== name) return;
+  if (token !== poseToken || viewKept() || loaded?.name !== name) return;
   player.load(motion, loaded.info.character);
   metrics.setReport(null);
   shown = 'pose';
@@ -261,8 +267,8 @@ function syncFailed(e: unknown) {
 store.subscribe((_, change) => {
   if (store.project.scenario !== loaded?.name) {
     if (loading?.name === store.project.scenario) return;
-    shown = shown === 'plan' ? 'none' : shown;
-    syncSession().catch(syncFailed);
+    shown = viewKept() ? 'none' : shown;
+    syncSession(change.kind !== 'undo' && change.kind !== 'redo').catch(syncFailed);
   } else if (shown === 'pose' || (shown === 'none' && change.projectChanged)) {
     void showSelectedPose();
   }
@@ -280,14 +286,14 @@ scenario.onchange = async () => {
   } catch (e) {
     alerts.show(`Could not load the scenario “${name}”`, message(e));
     scenario.value = store.project.scenario;
-    syncSession().catch(syncFailed);
+    syncSession(false).catch(syncFailed);
   } finally {
     scenario.disabled = planning;
   }
 };
 
 // First load: after the autosave check (the project may be a restored one).
-void Promise.all([plannerReady, restored]).then(() => syncSession()).catch(syncFailed);
+void Promise.all([plannerReady, restored]).then(() => syncSession(true)).catch(syncFailed);
 
 // ---- planning -------------------------------------------------------------------------------
 const planButton = byId<HTMLButtonElement>('plan'), cancelButton = byId<HTMLButtonElement>('cancel');
@@ -307,7 +313,7 @@ planner.onRestart = () => {
   loading = null;
   setExportsEnabled(false);
   planner.hello().then((i) => { info = i; }, (e) => showError('The planner did not restart', e));
-  ensureSession(store.project.scenario).then(() => { if (shown !== 'plan') void showSelectedPose(); }, syncFailed);
+  ensureSession(store.project.scenario).then(() => { if (!viewKept()) void showSelectedPose(); }, syncFailed);
 };
 
 planButton.onclick = async () => {
@@ -327,7 +333,7 @@ planButton.onclick = async () => {
     showPlan(r);
     progress.done(r);
     const secs = (r.elapsedMs / 1000).toFixed(1);
-    if (r.cancelled) showNotice(`Planning cancelled after ${secs} s: showing the best motion so far`, 'cancelled');
+    if (r.cancelled) showNotice(`Cancelled after ${secs} s: best so far`, 'cancelled');
     else showNotice(`Planned in ${secs} s`, 'planned');
   } catch (e) {
     if (terminated) return; // cancelled: the notice is already shown
@@ -412,7 +418,7 @@ window.poise = {
   progress: { get events() { return progress.eventCount; } },
   player: {
     /** Loads a motion (test data or a saved plan): see `planner/motion.ts`. */
-    load(motion: Motion, character: CharacterInfo) { player.load(motion, character); },
+    load(motion: Motion, character: CharacterInfo) { player.load(motion, character); shown = 'external'; metrics.setReport(null); },
     setGhosts(ghosts: Ghost[]) { player.setGhosts(ghosts); },
     clear() { player.clear(); },
     setOverlay(id: Parameters<Player['setOverlayVisible']>[0], v: boolean) { player.setOverlayVisible(id, v); },

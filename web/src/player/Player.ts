@@ -213,7 +213,7 @@ export class Player {
     }
     const centre = box.getCenter(new THREE.Vector3());
     const radius = 0.5 * box.getSize(new THREE.Vector3()).length();
-    this.viewport.frameSphere(centre.x, centre.y, centre.z, Math.max(0.5, radius * 0.9));
+    this.viewport.frameSphere(centre.x, centre.y, centre.z, Math.max(0.5, radius)); // the whole box, head to feet
   }
 
   private clearGhosts() {

@@ -83,7 +83,7 @@ export class PlanProgress {
   /** The plan came back (finished or cancelled). */
   done(r: PlanResult) {
     this.card.dataset.state = r.cancelled ? 'cancelled' : 'done';
-    this.title.textContent = r.cancelled ? 'Cancelled: best motion so far' : 'Planned';
+    this.title.textContent = r.cancelled ? 'Cancelled · best so far' : 'Planned';
     this.time.textContent = `${(r.elapsedMs / 1000).toFixed(1)} s`;
     for (const d of r.report.diagnostics ?? []) this.notes.append(el('li', {}, d));
   }
