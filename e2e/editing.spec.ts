@@ -108,6 +108,7 @@ test('save a project, open it again, reload and find it autosaved', async ({ pag
   // autosave (about a second after the last edit), then reload
   await expect(page.locator('#autosave')).toHaveAttribute('data-state', 'saved', { timeout: 5000 });
   await page.reload();
+  await page.waitForFunction(() => (window as any).poise !== undefined); // the app module has run (it awaits the scenario list)
   await page.evaluate(() => (window as any).poise.restored);
   expect(await project(page)).toEqual(saved);
   await expect(page.locator('#autosave')).toHaveAttribute('data-state', 'restored');
