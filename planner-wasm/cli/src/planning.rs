@@ -18,13 +18,15 @@ pub fn default_dir() -> PathBuf {
     dir.canonicalize().unwrap_or(dir)
 }
 
-/// The scenario files (`*.json`) of `dir`, sorted by file name.
+/// The scenario files (`*.json`) of `dir`, sorted by file name; `index.json`, the app's list of
+/// them, is not one.
 pub fn scenario_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
     let entries =
         std::fs::read_dir(dir).map_err(|e| format!("scenario folder {}: {e}", dir.display()))?;
     let mut files: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .filter(|p| p.file_name().is_some_and(|n| n != "index.json"))
         .collect();
     files.sort();
     Ok(files)

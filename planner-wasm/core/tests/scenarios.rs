@@ -77,3 +77,32 @@ fn a_malformed_scenario_names_the_file_and_the_problem() {
         .unwrap();
     assert_eq!(e.source, "../characters/rocketbox_male.urdf");
 }
+
+#[test]
+fn the_apps_index_lists_every_scenario_file() {
+    let dir = scenario_dir();
+    let index: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("index.json")).unwrap()).unwrap();
+    let mut listed: Vec<String> = index
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["name"].as_str().unwrap().to_string())
+        .collect();
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".json") && n != "index.json")
+        .map(|n| n.trim_end_matches(".json").to_string())
+        .collect();
+    listed.sort();
+    files.sort();
+    assert_eq!(listed, files);
+    for name in &files {
+        assert_eq!(
+            load(name).spec.name,
+            *name,
+            "a scenario's name is its file name"
+        );
+    }
+}
