@@ -73,14 +73,3 @@ test('every panel and control is there by role and name, with a tooltip, and not
   await settle(page);
   await page.screenshot({ path: testInfo.outputPath('layout-keyposes.png') });
 });
-
-test('Plan says clearly that planning is not in this build yet', async ({ page }, testInfo) => {
-  await openApp(page);
-  const worker = await page.evaluate(() => (window as any).poise.planner.hello());
-  test.skip(worker.requests.includes('plan'), 'this build plans');
-  await page.getByRole('button', { name: 'Plan', exact: true }).click();
-  await expect(page.getByRole('status', { name: 'Planner status' })).toContainText('Planning is not available in this build yet');
-  await expect(page.getByRole('status', { name: 'Planner status' })).toHaveAttribute('data-state', 'ready');
-  await expect(page.getByRole('status', { name: 'Planner status' })).toHaveAttribute('title', /Planning is not available/);
-  await page.screenshot({ path: testInfo.outputPath('plan-unavailable.png'), clip: { x: 0, y: 0, width: 1280, height: 60 } });
-});

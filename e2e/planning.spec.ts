@@ -206,7 +206,7 @@ for (const isolated of [true, false]) {
   });
 }
 
-test('a full climb plan in the threaded build (timing)', async ({ page }, testInfo) => {
+test('the whole climb scenario (481 frames) plans to the end in the threaded build', async ({ page }, testInfo) => {
   test.setTimeout(180_000);
   await openApp(page);
   await page.getByRole('combobox', { name: 'Scenario' }).selectOption('climb');
