@@ -316,6 +316,14 @@ pub fn dress(
             SegmentKind::Hand => {
                 b = a.lerp(b, 0.8);
             }
+            SegmentKind::Shank | SegmentKind::Forearm => {
+                // End the rounded tip at the ankle (wrist) instead of a radius beyond it, so
+                // that a sole (palm) flat on a surface does not put the shin (forearm) into it.
+                let d = a - b;
+                if d.length() > 2.0 * r {
+                    b += d.normalize() * r;
+                }
+            }
             _ => {}
         }
         capsules.push(Capsule {
