@@ -1,4 +1,6 @@
-//! Prints the foot contacts detected in a BVH clip, and its double-support frames:
+//! Prints the foot contacts detected in a BVH clip, its double-support frames, and the pairs of
+//! them between which one foot steps while the other stays (how the walk scenarios' key frames
+//! 233 and 288 of CMU 131_02 were chosen):
 //! `cargo run -p poise-core --example foot_contacts -- public/mocap/131_02.bvh`.
 use poise_core::character::from_bvh::{build_from_bvh, bvh_frame_to_q, BvhOptions};
 use poise_core::io::bvh::parse_bvh;
@@ -58,8 +60,7 @@ fn main() {
 
 /// Pairs of double-support frames (a, b) between which one foot stays (< 1.5 cm) and the other
 /// steps (> 20 cm), printed for choosing the key frames of a walking scenario.
-#[allow(dead_code)]
-pub fn steps(model: &poise_core::Model, qs: &[Vec<f64>], ds: &[usize]) {
+fn steps(model: &poise_core::Model, qs: &[Vec<f64>], ds: &[usize]) {
     use poise_core::algorithm::forward_kinematics;
     let mut data = poise_core::data::Data::new(model);
     let centre = |data: &mut poise_core::data::Data, q: &[f64], e: usize| {
