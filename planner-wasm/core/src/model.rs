@@ -252,6 +252,33 @@ pub struct Model {
 }
 
 impl Model {
+    /// A model whose floating base is its first six joints (prismatic x, y, z, then three
+    /// revolute; `root_link` = joint 5), standard gravity, and no end-effectors, capsules or
+    /// payloads yet (the builders add them).
+    pub fn with_floating_base(
+        name: impl Into<String>,
+        joints: Vec<Joint>,
+        frames: Vec<Frame>,
+        provenance: Provenance,
+    ) -> Model {
+        Model {
+            name: name.into(),
+            joints,
+            frames,
+            end_effectors: Vec::new(),
+            capsules: Vec::new(),
+            self_collision_exclusions: Vec::new(),
+            payloads: Vec::new(),
+            root: RootInfo {
+                translation: [0, 1, 2],
+                rotation: [3, 4, 5],
+                root_link: 5,
+            },
+            gravity: DVec3::new(0.0, 0.0, -9.81),
+            provenance,
+        }
+    }
+
     /// Number of degrees of freedom (= length of q, v, a, tau).
     pub fn nv(&self) -> usize {
         self.joints.len()

@@ -31,7 +31,7 @@ use super::assemble::{
 use super::humanoid::{map_humanoid, Bone, HumanoidMap, Segment};
 use crate::error::{Error, Result};
 use crate::io::bvh::Bvh;
-use crate::model::{Frame, Inertia, Joint, JointKind, JointLimits, Model, Provenance, RootInfo};
+use crate::model::{Frame, Inertia, Joint, JointKind, JointLimits, Model, Provenance};
 
 /// CMU BVH units to metres: (1 / 0.45) · 0.0254.
 pub const CMU_UNIT: f64 = 0.0254 / 0.45;
@@ -279,25 +279,15 @@ pub fn build_from_bvh(bvh: &Bvh, file: &str, opts: &BvhOptions) -> Result<BvhCha
             });
         }
     }
-    let mut model = Model {
-        name: file.trim_end_matches(".bvh").to_string(),
+    let mut model = Model::with_floating_base(
+        file.trim_end_matches(".bvh").to_string(),
         joints,
         frames,
-        end_effectors: Vec::new(),
-        capsules: Vec::new(),
-        self_collision_exclusions: Vec::new(),
-        payloads: Vec::new(),
-        root: RootInfo {
-            translation: [0, 1, 2],
-            rotation: [3, 4, 5],
-            root_link: 5,
-        },
-        gravity: DVec3::new(0.0, 0.0, -9.81),
-        provenance: Provenance {
+        Provenance {
             source: file.to_string(),
             notes: Vec::new(),
         },
-    };
+    );
     // Landmarks at q = 0.
     let world = forward_kinematics(&model.joints, &[]);
     let fw = |i: usize| (world[carrier[i].0] * carrier[i].1).translation;

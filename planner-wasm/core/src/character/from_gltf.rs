@@ -22,7 +22,7 @@ use super::assemble::{
 };
 use super::humanoid::{map_humanoid, Bone, HumanoidMap, Segment};
 use crate::error::{Error, Result};
-use crate::model::{Frame, Inertia, Joint, JointKind, JointLimits, Model, Provenance, RootInfo};
+use crate::model::{Frame, Inertia, Joint, JointKind, JointLimits, Model, Provenance};
 
 /// Largest GLB accepted (bytes).
 pub const MAX_GLB_BYTES: usize = 256 << 20;
@@ -355,28 +355,15 @@ pub fn build_from_gltf(bytes: &[u8], file: &str, opts: &GltfOptions) -> Result<G
         }
         last_of.insert(*s, parent);
     }
-    let mut model = Model {
-        name: file
-            .trim_end_matches(".glb")
-            .trim_end_matches(".gltf")
-            .to_string(),
+    let mut model = Model::with_floating_base(
+        file.trim_end_matches(".glb").trim_end_matches(".gltf"),
         joints,
-        frames: Vec::new(),
-        end_effectors: Vec::new(),
-        capsules: Vec::new(),
-        self_collision_exclusions: Vec::new(),
-        payloads: Vec::new(),
-        root: RootInfo {
-            translation: [0, 1, 2],
-            rotation: [3, 4, 5],
-            root_link: 5,
-        },
-        gravity: DVec3::new(0.0, 0.0, -9.81),
-        provenance: Provenance {
+        Vec::new(),
+        Provenance {
             source: file.to_string(),
             notes: vec![scale_rule.clone()],
         },
-    };
+    );
     // Mapping of every skin joint, and a frame per bone.
     let world0 = forward_kinematics(&model.joints, &[]);
     let a_scale = DAffine3::from_mat3(glam::DMat3::from_quat(axes) * scale);

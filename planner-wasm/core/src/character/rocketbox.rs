@@ -31,7 +31,7 @@ use super::humanoid::{map_humanoid, segment_of, Bone, Segment};
 use crate::error::{Error, Result};
 use crate::io::urdf::{parse_urdf, UrdfJointType};
 use crate::model::{
-    EndEffector, Frame, Inertia, Joint, JointKind, JointLimits, Limb, Model, Provenance, RootInfo,
+    EndEffector, Frame, Inertia, Joint, JointKind, JointLimits, Limb, Model, Provenance,
 };
 
 /// The 60 column names of the ITOMP pose files, in their HIERARCHY order.
@@ -235,29 +235,19 @@ pub fn build_rocketbox(text: &str, file: &str, opts: &RocketboxOptions) -> Resul
     }))
     .collect();
     let map = map_humanoid(file, &bones)?;
-    let mut model = Model {
-        name: if urdf.name.is_empty() {
+    let mut model = Model::with_floating_base(
+        if urdf.name.is_empty() {
             "rocketbox_male".into()
         } else {
             urdf.name.clone()
         },
         joints,
         frames,
-        end_effectors: Vec::new(),
-        capsules: Vec::new(),
-        self_collision_exclusions: Vec::new(),
-        payloads: Vec::new(),
-        root: RootInfo {
-            translation: [0, 1, 2],
-            rotation: [3, 4, 5],
-            root_link: 5,
-        },
-        gravity: DVec3::new(0.0, 0.0, -9.81),
-        provenance: Provenance {
+        Provenance {
             source: file.to_string(),
             notes,
         },
-    };
+    );
     let world = forward_kinematics(&model.joints, &[]);
     let need = |name: &str| need_in(&model.joints, name);
     let frame_world = |name: &str| -> Result<DAffine3> {
