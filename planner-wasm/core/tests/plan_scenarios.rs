@@ -40,11 +40,15 @@ fn walking_comes_out_balanced_with_pushing_forces_inside_their_cones() {
     assert_eq!(out.times.len(), 64);
     // Phase 1 interpolation is not balanced; phase 3 makes it so.
     assert!(init.rms_force_residual_pct_weight > 4.0, "{init:?}");
-    assert!(fin.rms_force_residual_pct_weight < 1.5, "{fin:?}");
-    assert!(fin.max_force_residual_pct_weight < 4.0, "{fin:?}");
+    assert!(fin.rms_force_residual_pct_weight < 1.0, "{fin:?}");
+    assert!(fin.max_force_residual_pct_weight < 2.0, "{fin:?}");
     assert!(fin.max_moment_residual_nm < 6.0, "{fin:?}");
     assert_eq!((fin.friction_cone_violations, fin.pull_violations), (0, 0));
     assert!(fin.max_contact_slip_m < 0.01, "{fin:?}");
+    assert!(
+        fin.max_penetration_m <= 1e-3 && fin.max_self_penetration_m <= 1e-3,
+        "{fin:?}"
+    );
     // The stance foot carries the weight in the middle of the step.
     let mid = &out.final_.contacts[32];
     let fz: f64 = mid.forces.iter().map(|f| f.z).sum();

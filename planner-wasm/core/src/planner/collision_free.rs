@@ -59,7 +59,7 @@ impl Default for CollisionFreeSettings {
             tolerance: 1e-3,
             margin: 0.01,
             collision_weight: 1e4,
-            acceleration_weight: 1e-4,
+            acceleration_weight: 1e-3,
             deviation_weight: 1e-2,
             noise: 0.3,
             seed: 1,
@@ -503,7 +503,13 @@ mod tests {
             segments: &segments,
             sample_times: &sample_times,
         };
-        let settings = CollisionFreeSettings::default();
+        // Smoothness weighted low: phase 2 trades accelerations against penetration, and the
+        // default (tuned on whole plans, where phase 3 finishes the collision removal) keeps 3 cm
+        // here rather than whirl the arm; with the weight low it must find the way around.
+        let settings = CollisionFreeSettings {
+            acceleration_weight: 1e-4,
+            ..Default::default()
+        };
         let (out, rep) = unbounded(|c| collision_free(&problem, &init, &settings, c));
         assert!(
             rep[0].penetration_before > 0.05,
