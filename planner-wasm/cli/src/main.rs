@@ -4,6 +4,7 @@
 mod bench;
 mod bench_collision;
 mod bench_kernels;
+mod check;
 mod fixtures;
 mod plan;
 mod planning;
@@ -35,6 +36,8 @@ enum Command {
     Plan(plan::Args),
     /// Plan scenarios with both solvers and several thread counts; tables and JSON.
     Bench(bench::Args),
+    /// Validate input files and say what is wrong where.
+    Check(check::Args),
 }
 
 /// What a subcommand returns: a message for stderr on failure.
@@ -51,6 +54,7 @@ fn main() -> ExitCode {
         Command::Scenarios(args) => scenarios::run(&args),
         Command::Plan(args) => plan::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Check(args) => check::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -6,6 +6,7 @@
 //!   (`obj_export`) out, with the shared triangle type in `mesh`.
 
 pub mod bvh;
+pub mod check;
 pub mod collada;
 mod glb;
 pub mod gltf_export;
