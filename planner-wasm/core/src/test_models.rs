@@ -263,6 +263,22 @@ pub fn random_humanoid(seed: u64) -> Model {
     model
 }
 
+/// `model` with one collision capsule on every body that has mass (outside the floating base):
+/// from the joint origin 0.25 m down its local −z, radius 0.05 m. For collision tests.
+pub fn with_body_capsules(mut model: Model) -> Model {
+    model.capsules = (6..model.nv())
+        .filter(|&j| model.joints[j].body.mass > 0.0)
+        .map(|j| crate::model::Capsule {
+            name: model.joints[j].name.clone(),
+            joint: j,
+            a: DVec3::ZERO,
+            b: DVec3::new(0.0, 0.0, -0.25),
+            radius: 0.05,
+        })
+        .collect();
+    model
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

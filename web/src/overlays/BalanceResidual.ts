@@ -4,29 +4,17 @@
  * weight, like the force arrows); direction derived from the motion (`residualForce`: CoM
  * acceleration by finite differences), since the contract carries only the magnitude. Magenta.
  */
-import { type Arrow, ArrowKit } from './Arrow';
-import { BaseOverlay } from './Overlay';
+import type { CharacterInfo, Motion } from '../planner/motion';
+import { ComArrow } from './ComArrow';
 import { residualForce } from './overlayMath';
 
-export class BalanceResidual extends BaseOverlay {
-  private readonly kit = this.own(new ArrowKit(0.014));
-  private readonly arrow: Arrow;
-
+export class BalanceResidual extends ComArrow {
   constructor(readonly metresPerBodyWeight = 1) {
-    super('residual');
-    this.arrow = this.own(this.kit.make(0xc0307a, true));
+    super('residual', 0xc0307a);
   }
 
-  protected build() {
-    this.object.add(this.arrow.object);
-  }
-
-  update(f: number) {
-    const m = this.motion, c = this.character;
-    if (!m || !c) return;
-    const com = [m.com[f * 3], m.com[f * 3 + 1], m.com[f * 3 + 2]];
+  protected vector(f: number, m: Motion, c: CharacterInfo): [number, number, number, number] {
     const [rx, ry, rz] = residualForce(m, f, c.contactPoints.length, c.mass);
-    const length = (m.metrics.forceResidualPct[f] / 100) * this.metresPerBodyWeight;
-    this.arrow.set(com, rx, ry, rz, length);
+    return [rx, ry, rz, (m.metrics.forceResidualPct[f] / 100) * this.metresPerBodyWeight];
   }
 }

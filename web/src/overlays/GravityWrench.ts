@@ -1,25 +1,14 @@
 /** The gravity wrench at the centre of mass: an arrow m·g straight down, 1 m per body weight. */
-import { type Arrow, ArrowKit } from './Arrow';
-import { BaseOverlay } from './Overlay';
+import type { CharacterInfo, Motion } from '../planner/motion';
+import { ComArrow } from './ComArrow';
 import { forceArrowLength, G } from './overlayMath';
 
-export class GravityWrench extends BaseOverlay {
-  private readonly kit = this.own(new ArrowKit(0.014));
-  private readonly arrow: Arrow;
-
+export class GravityWrench extends ComArrow {
   constructor(readonly metresPerBodyWeight = 1) {
-    super('gravity');
-    this.arrow = this.own(this.kit.make(0x4a5a6c, true));
+    super('gravity', 0x4a5a6c);
   }
 
-  protected build() {
-    this.object.add(this.arrow.object);
-  }
-
-  update(f: number) {
-    const m = this.motion, c = this.character;
-    if (!m || !c) return;
-    const com = [m.com[f * 3], m.com[f * 3 + 1], m.com[f * 3 + 2]];
-    this.arrow.set(com, 0, 0, -1, forceArrowLength(c.mass * G, c.mass, this.metresPerBodyWeight));
+  protected vector(_f: number, _m: Motion, c: CharacterInfo): [number, number, number, number] {
+    return [0, 0, -1, forceArrowLength(c.mass * G, c.mass, this.metresPerBodyWeight)];
   }
 }

@@ -513,6 +513,24 @@ pub fn segment_distance(a1: DVec3, b1: DVec3, a2: DVec3, b2: DVec3) -> f64 {
     ((a1 + d1 * s) - (a2 + d2 * t)).length()
 }
 
+/// Both arms' landmarks (shoulder, elbow, wrist, hand end; left first), or `None` when either arm
+/// is missing: `arm_of(upper arm, forearm, hand)` finds one arm.
+pub fn both_arms(
+    arm_of: impl Fn(Segment, Segment, Segment) -> Option<[DVec3; 4]>,
+) -> Option<[[DVec3; 4]; 2]> {
+    let left = arm_of(
+        Segment::LeftUpperArm,
+        Segment::LeftForearm,
+        Segment::LeftHand,
+    )?;
+    let right = arm_of(
+        Segment::RightUpperArm,
+        Segment::RightForearm,
+        Segment::RightHand,
+    )?;
+    Some([left, right])
+}
+
 /// Joints from the root to `joint` (inclusive), root first, leaving out the floating base (the
 /// joints listed in `model.root`).
 pub fn chain_to(model: &Model, joint: usize) -> Vec<usize> {

@@ -26,7 +26,7 @@ use std::collections::BTreeMap;
 use glam::{DAffine3, DQuat, DVec3};
 
 use super::assemble::{
-    add_limb_patches, check_model, dress, forward_kinematics, BodyOptions, Landmarks,
+    add_limb_patches, both_arms, check_model, dress, forward_kinematics, BodyOptions, Landmarks,
 };
 use super::humanoid::{map_humanoid, Bone, HumanoidMap, Segment};
 use crate::error::{Error, Result};
@@ -362,21 +362,7 @@ pub fn build_from_bvh(bvh: &Bvh, file: &str, opts: &BvhOptions) -> Result<BvhCha
             .unwrap_or(w + (w - e).normalize_or(-up) * 0.3 * (w - e).length());
         Some([s, e, w, end])
     };
-    let arm = match (
-        arm_of(
-            Segment::LeftUpperArm,
-            Segment::LeftForearm,
-            Segment::LeftHand,
-        ),
-        arm_of(
-            Segment::RightUpperArm,
-            Segment::RightForearm,
-            Segment::RightHand,
-        ),
-    ) {
-        (Some(l), Some(r)) => Some([l, r]),
-        _ => None,
-    };
+    let arm = both_arms(arm_of);
     let lm = Landmarks {
         hip: [legs[0][0], legs[1][0]],
         knee: [legs[0][1], legs[1][1]],

@@ -18,7 +18,7 @@ use glam::{DAffine3, DMat4, DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 use super::assemble::{
-    add_limb_patches, check_model, dress, forward_kinematics, BodyOptions, Landmarks,
+    add_limb_patches, both_arms, check_model, dress, forward_kinematics, BodyOptions, Landmarks,
 };
 use super::humanoid::{map_humanoid, Bone, HumanoidMap, Segment};
 use crate::error::{Error, Result};
@@ -460,21 +460,7 @@ pub fn build_from_gltf(bytes: &[u8], file: &str, opts: &GltfOptions) -> Result<G
             .unwrap_or(w + (w - e).normalize_or(-up) * 0.3 * (w - e).length());
         Some([s, e, w, end])
     };
-    let arm = match (
-        arm_of(
-            Segment::LeftUpperArm,
-            Segment::LeftForearm,
-            Segment::LeftHand,
-        ),
-        arm_of(
-            Segment::RightUpperArm,
-            Segment::RightForearm,
-            Segment::RightHand,
-        ),
-    ) {
-        (Some(l), Some(r)) => Some([l, r]),
-        _ => None,
-    };
+    let arm = both_arms(arm_of);
     let cerv = world(Segment::Neck)
         .or(world(Segment::Head))
         .or(world(Segment::Chest))

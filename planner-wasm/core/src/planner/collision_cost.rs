@@ -161,24 +161,13 @@ pub fn add_point_gradient(
 mod tests {
     use super::*;
     use crate::algorithm::forward_kinematics;
-    use crate::model::Capsule;
     use crate::rng::SplitMix64;
     use crate::test_models::random_humanoid;
 
     /// The test humanoid with a capsule on every body, standing over a ground half-space that
     /// some capsules penetrate.
     fn setup() -> (Model, Scene) {
-        let mut model = random_humanoid(3);
-        model.capsules = (6..model.nv())
-            .filter(|&j| model.joints[j].body.mass > 0.0)
-            .map(|j| Capsule {
-                name: model.joints[j].name.clone(),
-                joint: j,
-                a: DVec3::ZERO,
-                b: DVec3::new(0.0, 0.0, -0.25),
-                radius: 0.05,
-            })
-            .collect();
+        let model = crate::test_models::with_body_capsules(random_humanoid(3));
         let scene = Scene::ground_plane(0.6).unwrap();
         (model, scene)
     }

@@ -600,17 +600,7 @@ mod tests {
 
     #[test]
     fn jacobian_matches_finite_differences() {
-        let mut model = random_humanoid(7);
-        model.capsules = (6..model.nv())
-            .filter(|&j| model.joints[j].body.mass > 0.0)
-            .map(|j| Capsule {
-                name: model.joints[j].name.clone(),
-                joint: j,
-                a: DVec3::ZERO,
-                b: DVec3::new(0.0, 0.0, -0.25),
-                radius: 0.05,
-            })
-            .collect();
+        let model = crate::test_models::with_body_capsules(random_humanoid(7));
         let scene = Scene::ground_plane(0.6).unwrap();
         let nv = model.nv();
         let mut rng = SplitMix64::new(9);
