@@ -88,7 +88,11 @@ fn a_motion_without_any_support_ends_with_a_diagnosis() {
     // Lift both feet off between the two key poses: every limb moves, nothing can hold the body.
     let mut sc = load("walk");
     sc.poses[1].q[2] += 0.5;
-    let out = plan(&sc, &sc.spec.params).output;
+    // From and to rest: with free end velocities the body could be in flight (thrown upwards
+    // at the start, falling at the end), which needs no support and balances.
+    let mut params = sc.spec.params.clone();
+    params.full_dof.free_end_velocities = false;
+    let out = plan(&sc, &params).output;
     assert!(
         out.diagnostics
             .iter()

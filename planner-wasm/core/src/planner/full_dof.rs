@@ -1,8 +1,8 @@
 //! Phase 3: full-DOF optimisation of joint values and contact forces (the paper's Sec. 4.3,
 //! Eq. 3-7), with the constraints the paper leaves out.
 //!
-//! Variables: every keyframe's q_i and q̇_i (nv each; the first and last q̇ stay 0: the motion
-//! starts and ends at rest), and for every contact point held over a keyframe interval the
+//! Variables: every keyframe's q_i and q̇_i (nv each; the first and last q̇ stay at their phase-2
+//! values, 0, so the motion starts and ends at rest, unless `free_end_velocities`), and for every contact point held over a keyframe interval the
 //! coefficients β ≥ 0 of its friction-pyramid edges at both ends of the interval. Forces are
 //! linear in β between keyframes, so every force of every sample is a non-negative combination
 //! of cone edges: it pushes and stays in its friction cone, exactly (the paper constrains
@@ -104,6 +104,10 @@ pub struct FullDofSettings {
     pub acceleration_weight: f64,
     pub deviation_weight: f64,
     pub key_pose_weight: f64,
+    /// Optimise the first and last keyframes' velocities too, so the motion may start and end
+    /// moving: for key poses cut from a longer motion (a step of a captured walk is not made from
+    /// and to a standstill). False: they stay at rest, as the paper's.
+    pub free_end_velocities: bool,
     /// Coulomb friction coefficient of every contact.
     pub friction: f64,
     /// Friction-pyramid edges per contact point.
@@ -142,6 +146,7 @@ impl Default for FullDofSettings {
             acceleration_weight: 1e-4,
             deviation_weight: 1e-1,
             key_pose_weight: 1.0,
+            free_end_velocities: false,
             friction: 0.8,
             pyramid_edges: 4,
             max_iterations: 300,
@@ -353,7 +358,7 @@ impl<'p, 'a> Objective<'p, 'a> {
         let nv = model.nv();
         let l = initial.len();
         let vars = KeyframeVars::new(nv, l, |i, slot, _c| {
-            !(slot == Slot::Velocity && (i == 0 || i == l - 1))
+            settings.free_end_velocities || !(slot == Slot::Velocity && (i == 0 || i == l - 1))
         });
         let forces = ForceLayout::new(p.held, settings.pyramid_edges.max(3));
         let edges = p
@@ -1093,13 +1098,22 @@ mod standing {
     /// Rocketbox standing on both feet on flat ground (its q = 0 puts the soles at z = 0) with
     /// the pelvis shifted by `offset` (m) from where the URDF puts it.
     fn setup(offset: DVec3) -> Setup {
+        setup_sway(offset, offset)
+    }
+
+    /// As `setup`, the pelvis moving from `from` to `to` (m, from the URDF's place) in 1 s, the
+    /// feet held where q = 0 puts them.
+    fn setup_sway(from: DVec3, to: DVec3) -> Setup {
         let model =
             build_rocketbox(URDF, "rocketbox_male.urdf", &RocketboxOptions::default()).unwrap();
         let nv = model.nv();
-        let mut q = vec![0.0; nv];
-        for (axis, &j) in model.root.translation.iter().enumerate() {
-            q[j] += offset[axis];
-        }
+        let shifted = |offset: DVec3| {
+            let mut q = vec![0.0; nv];
+            for (axis, &j) in model.root.translation.iter().enumerate() {
+                q[j] += offset[axis];
+            }
+            q
+        };
         let mut data = Data::new(&model);
         forward_kinematics(&model, &mut data, &vec![0.0; nv]);
         let mut points = vec![];
@@ -1137,7 +1151,7 @@ mod standing {
                 normal: DVec3::Z,
             })
             .collect();
-        let poses = [q.clone(), q].concat();
+        let poses = [shifted(from), shifted(to)].concat();
         let initial = min_jerk(
             &KeyPoses {
                 nv,
@@ -1247,6 +1261,66 @@ mod standing {
                 "variable {i}: analytic {a} vs numerical {n}"
             );
         }
+    }
+
+    #[test]
+    fn the_gradient_holds_with_free_end_velocities() {
+        let s = setup_sway(DVec3::new(0.0, -0.02, 0.0), DVec3::new(0.01, 0.02, -0.01));
+        let settings = FullDofSettings {
+            position_limit_weight: 0.0,
+            free_end_velocities: true,
+            ..FullDofSettings::default()
+        };
+        let (ga, gn) = objective_gradient_check(&problem(&s), &s.initial, &settings);
+        let rest = objective_gradient_check(&problem(&s), &s.initial, &FullDofSettings::default());
+        assert_eq!(
+            ga.len(),
+            rest.0.len() + 2 * s.model.nv(),
+            "both end velocities are variables"
+        );
+        let scale = gn.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (i, (a, n)) in ga.iter().zip(&gn).enumerate() {
+            assert!(
+                (a - n).abs() <= 1e-3 * (1e-3 * scale + n.abs()),
+                "variable {i}: analytic {a} vs numerical {n}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_sway_starts_and_ends_at_rest_unless_the_end_velocities_are_free() {
+        // The pelvis sways 4 cm to the left over the held feet in 1 s.
+        let s = setup_sway(DVec3::new(0.0, -0.02, 0.0), DVec3::new(0.0, 0.02, 0.0));
+        let nv = s.model.nv();
+        let y = s.model.root.translation[1];
+        let plan = |free_end_velocities| {
+            let settings = FullDofSettings {
+                free_end_velocities,
+                ..FullDofSettings::default()
+            };
+            unbounded(|c| full_dof(&problem(&s), &s.initial, &settings, c))
+        };
+        let (rest, free) = (plan(false), plan(true));
+        let l = s.initial.len();
+        let end_speed = |r: &FullDofResult| [r.trajectory.qd[y], r.trajectory.qd[(l - 1) * nv + y]];
+        let ends = |r: &FullDofResult| -> Vec<f64> {
+            [&r.trajectory.qd[..nv], &r.trajectory.qd[(l - 1) * nv..]].concat()
+        };
+        assert!(
+            ends(&rest).iter().all(|v| *v == 0.0),
+            "at rest: {:?}",
+            end_speed(&rest)
+        );
+        for r in [&rest, &free] {
+            assert!(
+                r.stats.max_force_residual < 0.01 && r.stats.max_slip < 0.002,
+                "{:?}",
+                r.stats
+            );
+        }
+        // Free, the pelvis is still moving left when the motion starts and ends.
+        let [a, b] = end_speed(&free);
+        assert!(a > 0.002 && b > 0.002, "end speeds {a} {b} m/s");
     }
 
     #[test]
