@@ -90,3 +90,30 @@ test('the wall lesson builds a wall beside the hand; a planned frame shows the i
   await expect.poll(() => page.evaluate(() => Math.hypot(...(window as any).poise.teach.last.inertia))).toBeGreaterThan(1);
   await expect(page.getByRole('table', { name: 'Forces' })).toContainText('Inertia −m c̈');
 });
+
+test('the climbing lesson shows gripping hands that pull, with cones only at the feet', async ({ page }) => {
+  await openApp(page);
+  await page.getByRole('button', { name: 'Teach', exact: true }).click();
+  await page.getByRole('combobox', { name: 'Lesson' }).selectOption({ label: 'Climbing with hands' });
+  await expect(page.locator('#teach-text')).toContainText('The hands grip');
+  await page.getByRole('button', { name: 'Start lesson' }).click();
+  await expect.poll(() => page.evaluate(() => (window as any).poise.loadedScenario), { timeout: 30_000 }).toBe('climb');
+  await expect(answer(page)).toHaveAttribute('data-balanced', 'true', { timeout: 30_000 });
+  await expect(answer(page)).toContainText('gripping hands hold the centre of mass');
+  const points = await page.evaluate(() => (window as any).poise.poseEditor.balance.points);
+  const hands = points.filter((p: any) => p.limb.endsWith('_hand'));
+  expect(hands.length).toBe(8);
+  expect(hands.every((p: any) => p.grip)).toBe(true);
+  expect(points.filter((p: any) => p.limb.endsWith('_foot')).every((p: any) => !p.grip)).toBe(true);
+  // Some hand point does what a pushing contact cannot: pull, or shear beyond μ = 0.8.
+  const beyond = Math.max(...hands.map((p: any) => {
+    const fn = p.force[0] * p.normal[0] + p.force[1] * p.normal[1] + p.force[2] * p.normal[2];
+    const ft = Math.hypot(...[0, 1, 2].map((k) => p.force[k] - fn * p.normal[k]));
+    return ft - 0.8 * fn;
+  }));
+  expect(beyond).toBeGreaterThan(1);
+  // Two lines per friction cone: the two feet have cones, the gripping hands none.
+  await expect(diagram(page).locator('[data-cone]')).toHaveCount(4);
+  await expect(diagram(page).locator('[data-cone="left_hand"]')).toHaveCount(0);
+  await page.screenshot({ path: 'test-results/teach-climb-grip.png' });
+});

@@ -46,7 +46,7 @@ fn centre(points: &[DVec3]) -> DVec3 {
 fn standing_on_both_feet_is_balanced_and_the_feet_carry_the_weight() {
     let (sc, q, active) = standing();
     assert_eq!(active.len(), 2, "{active:?}");
-    let b = static_balance(&sc.model, &q, &active, 0.8, 0.01).unwrap();
+    let b = static_balance(&sc.model, &q, &active, &[], 0.8, 0.01).unwrap();
     assert!(b.balanced, "{b:?}");
     assert_eq!(b.verdict, Verdict::Balanced);
     assert!(b.com_margin_m.unwrap() > 0.0, "{b:?}");
@@ -70,13 +70,13 @@ fn standing_on_both_feet_is_balanced_and_the_feet_carry_the_weight() {
 #[test]
 fn the_verdict_names_why_a_pose_is_not_balanced() {
     let (sc, q, _) = standing();
-    let none = static_balance(&sc.model, &q, &[], 0.8, 0.01).unwrap();
+    let none = static_balance(&sc.model, &q, &[], &[], 0.8, 0.01).unwrap();
     assert_eq!(none.verdict, Verdict::NoContact);
     assert!(!none.balanced);
 
     // On one foot of a two-footed stance, the centre of mass hangs between the feet.
-    let one = static_balance(&sc.model, &q, &[Limb::LeftFoot], 0.8, 0.01).unwrap();
-    let other = static_balance(&sc.model, &q, &[Limb::RightFoot], 0.8, 0.01).unwrap();
+    let one = static_balance(&sc.model, &q, &[Limb::LeftFoot], &[], 0.8, 0.01).unwrap();
+    let other = static_balance(&sc.model, &q, &[Limb::RightFoot], &[], 0.8, 0.01).unwrap();
     let outside: Vec<_> = [&one, &other].into_iter().filter(|b| !b.balanced).collect();
     assert!(!outside.is_empty(), "{one:?} {other:?}");
     for b in outside {
@@ -92,7 +92,7 @@ fn the_verdict_names_why_a_pose_is_not_balanced() {
     // Bad input is an error naming what is wrong.
     let mut bad = q.clone();
     bad[3] = f64::NAN;
-    let e = static_balance(&sc.model, &bad, &[Limb::LeftFoot], 0.8, 0.01).unwrap_err();
+    let e = static_balance(&sc.model, &bad, &[Limb::LeftFoot], &[], 0.8, 0.01).unwrap_err();
     assert!(e.to_string().contains("finite"), "{e}");
 }
 
@@ -181,7 +181,7 @@ fn dragging_the_body_over_the_standing_foot_balances_it_with_the_foot_held() {
     use poise_core::planner::pose_drag::{drag, DragHandle};
     let (sc, q, _) = standing();
     let stance = [Limb::LeftFoot];
-    let before = static_balance(&sc.model, &q, &stance, 0.8, 0.01).unwrap();
+    let before = static_balance(&sc.model, &q, &stance, &[], 0.8, 0.01).unwrap();
     let foot = centre(&patch(&sc.model, &q, Limb::LeftFoot));
     let s = RepairSettings::default();
     // Aim the hips over the foot (at their own height); the centre of mass follows.
@@ -201,7 +201,7 @@ fn dragging_the_body_over_the_standing_foot_balances_it_with_the_foot_held() {
     .unwrap();
     assert!(r.reached, "{r:?}");
     assert!((r.patch_centre - (root + shift)).length() < 1e-3);
-    let after = static_balance(&sc.model, &r.q, &stance, 0.8, 0.01).unwrap();
+    let after = static_balance(&sc.model, &r.q, &stance, &[], 0.8, 0.01).unwrap();
     assert!(
         !before.balanced && after.balanced,
         "{:?} -> {:?}",
@@ -215,4 +215,36 @@ fn dragging_the_body_over_the_standing_foot_balances_it_with_the_foot_held() {
     {
         assert!((*a - b).length() < 1e-3, "the standing foot moved");
     }
+}
+
+#[test]
+fn the_climbing_key_poses_need_hands_that_grip() {
+    // The RB-PRM climb puts the hands on the holds' faces: pushing hands cannot hold poses 13-18
+    // (the body hangs off the wall), hands that close around the holds hold every pose.
+    let sc = load("climb");
+    let grips = &sc.spec.params.grip_limbs;
+    assert_eq!(
+        grips,
+        &[Limb::LeftHand, Limb::RightHand],
+        "the scenario's hands grip"
+    );
+    let (poses, _) = repair(&sc.model, &sc.scene, &sc.poses, &sc.spec.params.repair).unwrap();
+    let mut pushing_fails = vec![];
+    for (i, p) in poses.iter().enumerate() {
+        let active: Vec<Limb> = p.contacts.iter().map(|c| c.limb).collect();
+        let grip = static_balance(&sc.model, &p.q, &active, grips, 0.8, 0.01).unwrap();
+        assert!(grip.balanced, "pose {i}: {:?}", grip.verdict);
+        let push = static_balance(&sc.model, &p.q, &active, &[], 0.8, 0.01).unwrap();
+        if !push.balanced {
+            assert!(
+                matches!(push.verdict, Verdict::LeavesCone { .. }),
+                "pose {i}: {push:?}"
+            );
+            pushing_fails.push(i);
+        }
+    }
+    assert!(
+        (13..=18).all(|i| pushing_fails.contains(&i)),
+        "pushing hands fail at {pushing_fails:?}"
+    );
 }

@@ -260,8 +260,15 @@ impl Session {
     pub fn pose_motion(&self, index: usize, pose_json: &str) -> Result<Object, JsError> {
         let (q, active) = self.page_pose(index, pose_json)?;
         let model = &self.sc.model;
-        let balance = static_balance(model, &q, &active, self.params.friction, BALANCE_TOLERANCE)
-            .map_err(js_err)?;
+        let balance = static_balance(
+            model,
+            &q,
+            &active,
+            &self.params.grip_limbs,
+            self.params.friction,
+            BALANCE_TOLERANCE,
+        )
+        .map_err(js_err)?;
         let mut forces = balance.points.iter().map(|p| p.force);
         let mut data = Data::new(model);
         forward_kinematics(model, &mut data, &q);
@@ -290,6 +297,7 @@ impl Session {
             &[q],
             std::slice::from_ref(&fc),
             self.params.friction,
+            &self.params.grip_limbs,
             [&zeros, &zeros, &residual, &moment, &zeros],
         ));
         let json = serde_json::to_string(&balance).map_err(|e| JsError::new(&e.to_string()))?;
@@ -464,6 +472,7 @@ impl Session {
             out,
             snap,
             self.params.friction,
+            &self.params.grip_limbs,
         )))
     }
 
@@ -500,6 +509,7 @@ impl Session {
                     &plan.output,
                     &plan.output.final_,
                     self.params.friction,
+                    &self.params.grip_limbs,
                 );
                 motion_json(&self.sc.spec.name, model, &self.sc.scene, &m)
                     .to_string()

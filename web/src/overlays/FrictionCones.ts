@@ -44,7 +44,8 @@ export class FrictionCones extends BaseOverlay {
       const mu = m.friction[f * P + p];
       const i = (f * P + p) * 3;
       this.n.set(m.contactNormals[i], m.contactNormals[i + 1], m.contactNormals[i + 2]);
-      if (!m.contactActive[f * P + p] || this.n.lengthSq() < 1e-12) {
+      // A grip (negative μ) has no cone: its force may point any way.
+      if (!m.contactActive[f * P + p] || this.n.lengthSq() < 1e-12 || mu < 0) {
         k.visible = false;
         continue;
       }

@@ -32,6 +32,10 @@ describe('friction cone ratio and colour', () => {
     expect(frictionRatio([10, 0, -5], n, 0.5)).toBe(Infinity);
     expect(frictionRatio([0, 0, 0], n, 0.5)).toBe(0);
   });
+  it('is 0 for a grip (negative mu), which may pull and shear', () => {
+    expect(frictionRatio([10, 0, -5], n, -1)).toBe(0);
+    expect(frictionRatio([300, 0, 1], n, -1)).toBe(0);
+  });
   it('goes green, yellow, red', () => {
     const [r0, g0, b0] = ratioColour(0);
     expect(g0).toBeGreaterThan(r0 + 0.3);

@@ -46,9 +46,11 @@ export function insideConvex(poly: readonly [number, number][], x: number, y: nu
  * How close a contact force is to the edge of its friction cone: |f_t| / (μ f_n), with f_n the
  * component along the unit normal n and f_t the rest. 0 = pushing straight along the normal,
  * 1 = on the cone's edge, > 1 = outside (slipping). Infinity when f_n ≤ 0 with a tangential part
- * (pulling or sliding), 0 for a zero force.
+ * (pulling or sliding), 0 for a zero force. A negative μ marks a grip (a hand closed around a
+ * hold), whose force may point any way: always 0.
  */
 export function frictionRatio(f: readonly number[], n: readonly number[], mu: number): number {
+  if (mu < 0) return 0;
   const fn = f[0] * n[0] + f[1] * n[1] + f[2] * n[2];
   const tx = f[0] - fn * n[0], ty = f[1] - fn * n[1], tz = f[2] - fn * n[2];
   const ft = Math.hypot(tx, ty, tz);

@@ -75,7 +75,8 @@ export interface Motion {
   contactForces: Float64Array;
   /** 1 where the contact point is active in that frame, frames × P. */
   contactActive: Uint8Array;
-  /** Friction coefficient of each active contact, frames × P (0 when inactive). */
+  /** Friction coefficient of each active contact, frames × P (0 when inactive, −1 where the limb
+   * grips: no cone, the force may point any way). */
   friction: Float64Array;
   /** Contact normal (out of the surface) per frame and point, frames × P × 3. */
   contactNormals: Float64Array;

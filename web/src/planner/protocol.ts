@@ -100,8 +100,9 @@ export interface StaticBalance {
   support_polygon: Vec3[];
   /** Signed distance (m) of the centre of mass's ground projection from the polygon's edge, + inside. */
   com_margin_m: number | null;
-  /** Each active contact point with the force the surface exerts on the character. */
-  points: { limb: Limb; position: Vec3; normal: Vec3; force: Vec3 }[];
+  /** Each active contact point with the force the surface exerts on the character; `grip`: the
+   * limb grips (its force may pull, no friction cone). */
+  points: { limb: Limb; position: Vec3; normal: Vec3; force: Vec3; grip: boolean }[];
   force_residual: Vec3;
   moment_residual: Vec3;
   /** |force residual| as % of the weight. */

@@ -54,7 +54,7 @@ function finish(com: Vec3, mass: number, accel: Vec3, contacts: FreeBodyContact[
 /** The diagram of a key pose from its static balance (c̈ = 0). */
 export function fromStaticBalance(b: StaticBalance, mu: number): FreeBody {
   const mass = b.weight_n / G;
-  return finish(b.com, mass, [0, 0, 0], b.points.map((p) => ({ limb: p.limb, position: p.position, force: p.force, normal: p.normal, mu })));
+  return finish(b.com, mass, [0, 0, 0], b.points.map((p) => ({ limb: p.limb, position: p.position, force: p.force, normal: p.normal, mu: p.grip ? -1 : mu })));
 }
 
 /** The diagram of frame `f` of a planned motion; c̈ by central differences of the CoM path. */

@@ -68,13 +68,13 @@ export const LESSONS: Lesson[] = [
     id: 'climb',
     title: 'Climbing with hands',
     text: [
-      'On the climbing wall there is no floor: hands and feet on the holds carry the whole body. The forces at the holds are drawn as arrows at the contacts, with their friction cones.',
-      'Holds on a vertical wall push outward; to stop the body falling back, the hands above the centre of mass must hold it close to the wall. When a pose asks a hand to pull, the answer names it: a contact can only push.',
-      'Step through the key poses, then press Plan and scrub: in motion the inertia force (−m c̈) joins the weight in the diagram, and the planner chooses forces inside every cone.',
+      'On the climbing wall there is no floor: hands and feet on the holds carry the whole body. The forces at the holds are drawn as arrows at the contacts; the feet have friction cones.',
+      'A foot on a hold can only push, inside its cone. The hands grip: closed around a hold, a hand can pull as well, which is what keeps the body from falling back off the wall (hands that only push could not hold key poses 13 to 18 of this climb). A gripping hand has no cone.',
+      'Step through the key poses, then press Plan and scrub: in motion the inertia force (−m c̈) joins the weight in the diagram, and the planner chooses forces the hands can grip and the feet can push.',
     ],
     async setup(h) {
       await h.useScenario('climb');
-      h.selectKeyPose(2);
+      h.selectKeyPose(14); // the body hangs off the wall: only gripping hands hold it
       h.setOverlay('cones', true);
       h.setOverlay('forces', true);
     },

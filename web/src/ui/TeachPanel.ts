@@ -171,6 +171,7 @@ export class TeachPanel {
     };
     // Friction cones and ground.
     for (const c of limbs) {
+      if (c.mu < 0) continue; // a grip: no cone
       const half = Math.atan(Math.max(0, c.mu));
       const nu = u(c.normal), nv = c.normal[2];
       const len = 40;

@@ -6,8 +6,9 @@
 //! about the centre of mass G. Each contact point's force is written as a non-negative
 //! combination of the K edges of a pyramid inscribed in its Coulomb cone,
 //! f = Σ_k β_k (n + μ (cos θ_k t₁ + sin θ_k t₂)), β ≥ 0, θ_k = 2πk/K,
-//! so unilaterality and friction hold by construction (the paper constrains neither). The β
-//! solve min ‖A β − w_req‖²_W + ε ‖β‖² with β ≥ 0 is a small NNLS (`optim::nnls`).
+//! so unilaterality and friction hold by construction (the paper constrains neither). A *grip*
+//! (a hand closed around a hold or a bar) can pull as well as push: its K edges span every
+//! direction (`force_edges`), so its force is free. The β solve min ‖A β − w_req‖²_W + ε ‖β‖² with β ≥ 0 is a small NNLS (`optim::nnls`).
 
 use glam::DVec3;
 
@@ -23,6 +24,8 @@ pub struct ContactPoint {
     pub normal: DVec3,
     /// Coulomb friction coefficient (≥ 0).
     pub friction: f64,
+    /// The limb grips what it touches: the force may point any way (see `force_edges`).
+    pub grip: bool,
 }
 
 /// Settings of the force solve.
@@ -85,15 +88,33 @@ impl Default for ForceWorkspace {
     }
 }
 
-/// The `k` edges of the friction pyramid of a contact with unit normal `n` and friction `mu`:
-/// n + μ (cos θ_e t₁ + sin θ_e t₂), θ_e = 2πe/k. Edges lie on the Coulomb cone, so every
-/// non-negative combination is inside it. Not normalised: a coefficient β gives a normal force β.
-pub fn pyramid_edges(n: DVec3, mu: f64, k: usize) -> impl Iterator<Item = DVec3> {
+/// The `k` (≥ 3) edges whose non-negative combinations are the forces a contact with unit normal
+/// `n` and friction `mu` can exert on the character.
+///
+/// A pushing contact: the friction pyramid n + μ (cos θ_e t₁ + sin θ_e t₂), θ_e = 2πe/k. Edges lie
+/// on the Coulomb cone, so every combination is inside it; not normalised: a coefficient β gives a
+/// normal force β.
+///
+/// A grip (`grip`, k ≥ 4): −n and k − 1 unit edges around n at arccos(1/3) from it (for k = 4 a
+/// regular tetrahedron). They positively span space (their sum with weights 1 / (k − 1) on the
+/// ring and 1/3 on −n is 0), so every force is a combination: the hand pulls as well as pushes. A
+/// grip with k = 3 has the pushing edges: three vectors cannot span space positively.
+pub fn force_edges(n: DVec3, mu: f64, grip: bool, k: usize) -> impl Iterator<Item = DVec3> {
     let (t1, t2) = tangents(n);
     let mu = mu.max(0.0);
+    let grip = grip && k >= 4;
+    let ring = if grip { k - 1 } else { k };
+    let (along, across) = if grip {
+        (1.0 / 3.0, (8.0f64 / 9.0).sqrt())
+    } else {
+        (1.0, mu)
+    };
     (0..k).map(move |e| {
-        let th = std::f64::consts::TAU * e as f64 / k as f64;
-        n + (t1 * th.cos() + t2 * th.sin()) * mu
+        if grip && e == ring {
+            return -n;
+        }
+        let th = std::f64::consts::TAU * e as f64 / ring as f64;
+        n * along + (t1 * th.cos() + t2 * th.sin()) * across
     })
 }
 
@@ -123,7 +144,7 @@ pub fn solve_contact_forces(
     let wm = settings.moment_weight;
     for p in points {
         let r = p.position - com;
-        for g in pyramid_edges(p.normal.normalize_or_zero(), p.friction, k) {
+        for g in force_edges(p.normal.normalize_or_zero(), p.friction, p.grip, k) {
             let m = r.cross(g) * wm;
             ws.edges.push(g);
             ws.columns.push([g.x, g.y, g.z, m.x, m.y, m.z]);
@@ -191,6 +212,7 @@ mod tests {
                     position: DVec3::new(dx, y + dy, z),
                     normal: DVec3::Z,
                     friction: 0.7,
+                    grip: false,
                 });
             }
         }
@@ -257,6 +279,7 @@ mod tests {
                 position: (t1 * a + t2 * b) * 0.1,
                 normal: n,
                 friction,
+                grip: false,
             })
             .collect()
     }
@@ -291,5 +314,68 @@ mod tests {
         }
         let slip = hold(0.4);
         assert!(slip.force_residual.length() > 0.05 * m * g, "{slip:?}");
+    }
+
+    #[test]
+    fn grip_edges_span_every_direction_and_push_edges_only_the_cone() {
+        let n = DVec3::new(0.3, -0.2, 0.9).normalize();
+        for k in [4, 5, 8] {
+            let e: Vec<DVec3> = force_edges(n, 0.5, true, k).collect();
+            assert_eq!(e.len(), k);
+            // 1/(k−1) of each ring edge and 1/3 of −n cancel: the origin is inside their hull.
+            let sum: DVec3 = e[..k - 1].iter().sum::<DVec3>() / (k - 1) as f64 + e[k - 1] / 3.0;
+            assert!(sum.length() < 1e-12, "k {k}: {sum:?}");
+            assert!(e.iter().all(|v| (v.length() - 1.0).abs() < 1e-12));
+        }
+        assert!(force_edges(n, 0.5, false, 4).all(|v| v.dot(n) > 0.0));
+        // Three edges cannot span space: a grip of three keeps the pyramid.
+        let three: Vec<DVec3> = force_edges(n, 0.5, true, 3).collect();
+        assert_eq!(three, force_edges(n, 0.5, false, 3).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn hanging_from_a_bar_needs_hands_that_grip() {
+        // Two hands on top of a bar 1 m above the centre of mass, palms facing the bar's front
+        // (normal −x, out of the bar towards the body): pushing hands cannot hold the weight,
+        // gripping ones carry it exactly, pulling against their normals.
+        let (m, g) = (75.0, 9.81);
+        let hands = |grip: bool| -> Vec<ContactPoint> {
+            let mut v = vec![];
+            for y in [-0.25, 0.25] {
+                for (dy, dz) in [(-0.04, -0.03), (0.04, -0.03), (0.04, 0.03), (-0.04, 0.03)] {
+                    v.push(ContactPoint {
+                        position: DVec3::new(0.0, y + dy, 1.0 + dz),
+                        normal: -DVec3::X,
+                        friction: 0.8,
+                        grip,
+                    });
+                }
+            }
+            v
+        };
+        let hang = |grip: bool| {
+            solve_contact_forces(
+                &hands(grip),
+                DVec3::new(-0.05, 0.0, 0.0),
+                DVec3::new(0.0, 0.0, m * g),
+                DVec3::ZERO,
+                m * g,
+                &ForceSettings::default(),
+                &mut ForceWorkspace::default(),
+            )
+        };
+        let push = hang(false);
+        assert!(push.force_residual.length() > 0.2 * m * g, "{push:?}");
+        let grip = hang(true);
+        // Within what the solve's regularisation leaves (the 37 N·m of the body hanging 5 cm
+        // behind the bar is a couple of x-forces 6 cm apart).
+        assert!(grip.force_residual.length() < 5e-3 * m * g, "{grip:?}");
+        assert!(grip.moment_residual.length() < 1.0, "{grip:?}");
+        let up: f64 = grip.forces.iter().map(|f| f.z).sum();
+        assert!((up - m * g).abs() < 5e-3 * m * g, "the hands carry {up} N");
+        assert!(
+            grip.forces.iter().any(|f| f.dot(-DVec3::X) < -50.0),
+            "some points pull"
+        );
     }
 }

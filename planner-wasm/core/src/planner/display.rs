@@ -8,7 +8,7 @@ use serde_json::{json, Value};
 
 use crate::algorithm::{center_of_mass, forward_kinematics};
 use crate::data::Data;
-use crate::model::Model;
+use crate::model::{Limb, Model};
 use crate::planner::metrics::FrameContacts;
 use crate::planner::plan::{PlanOutput, Snapshot};
 use crate::scene::{PartKind, PieceShape, Scene};
@@ -67,7 +67,8 @@ pub struct MotionArrays {
     pub contact_forces: Vec<f64>,
     /// 1 where the point is held, frames × P.
     pub contact_active: Vec<u8>,
-    /// Friction coefficient of held points (0 when free), frames × P.
+    /// Friction coefficient of held points (0 when free, −1 where the limb grips: its force may
+    /// point any way, there is no cone), frames × P.
     pub friction: Vec<f64>,
     /// Surface normal of held points (zero when free), frames × P × 3.
     pub contact_normals: Vec<f64>,
@@ -76,15 +77,25 @@ pub struct MotionArrays {
 }
 
 /// The viewer's arrays for configurations `qs` at `times` with their contacts (one
-/// `FrameContacts` per frame), friction coefficient `mu` and per-frame metrics.
+/// `FrameContacts` per frame, points effector-major as `ContactSchedule::points`), friction
+/// coefficient `mu`, the limbs that grip, and per-frame metrics.
 pub fn motion_arrays(
     model: &Model,
     times: &[f64],
     qs: &[Vec<f64>],
     contacts: &[FrameContacts],
     mu: f64,
+    grips: &[Limb],
     metrics: ShownMetrics,
 ) -> MotionArrays {
+    let point_mu: Vec<f64> = model
+        .end_effectors
+        .iter()
+        .flat_map(|ee| {
+            let m = if grips.contains(&ee.limb) { -1.0 } else { mu };
+            ee.contact_points.iter().map(move |_| m)
+        })
+        .collect();
     let flat3 = |f: &dyn Fn(&FrameContacts) -> &Vec<glam::DVec3>| -> Vec<f64> {
         contacts
             .iter()
@@ -103,7 +114,12 @@ pub fn motion_arrays(
             .collect(),
         friction: contacts
             .iter()
-            .flat_map(|c| c.active.iter().map(move |a| if *a { mu } else { 0.0 }))
+            .flat_map(|c| {
+                c.active
+                    .iter()
+                    .zip(&point_mu)
+                    .map(|(a, m)| if *a { *m } else { 0.0 })
+            })
             .collect(),
         contact_normals: flat3(&|c| &c.normals),
         metrics: metrics.map(<[f64]>::to_vec),
@@ -112,7 +128,13 @@ pub fn motion_arrays(
 
 /// The viewer's arrays of a plan's snapshot (initial, collision-free or final), sampled at the
 /// plan's output times.
-pub fn snapshot_arrays(model: &Model, out: &PlanOutput, snap: &Snapshot, mu: f64) -> MotionArrays {
+pub fn snapshot_arrays(
+    model: &Model,
+    out: &PlanOutput,
+    snap: &Snapshot,
+    mu: f64,
+    grips: &[Limb],
+) -> MotionArrays {
     let qs: Vec<Vec<f64>> = out
         .times
         .iter()
@@ -125,6 +147,7 @@ pub fn snapshot_arrays(model: &Model, out: &PlanOutput, snap: &Snapshot, mu: f64
         &qs,
         &snap.contacts,
         mu,
+        grips,
         [
             &pf.penetration_m,
             &pf.self_penetration_m,

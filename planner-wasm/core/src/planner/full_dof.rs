@@ -6,7 +6,7 @@
 //! coefficients β ≥ 0 of its friction-pyramid edges at both ends of the interval. Forces are
 //! linear in β between keyframes, so every force of every sample is a non-negative combination
 //! of cone edges: it pushes and stays in its friction cone, exactly (the paper constrains
-//! neither). Forces of points not in contact do not exist, so they are zero; at a key pose where
+//! neither); a gripping hand's edges span every direction instead (`force_edges`). Forces of points not in contact do not exist, so they are zero; at a key pose where
 //! a contact is made or broken the two sides have separate values, so forces may jump there as
 //! they do in reality. Where a contact persists the values are shared and forces are continuous.
 //!
@@ -42,7 +42,7 @@ use crate::optim::lbfgsb::{minimize, LbfgsbReport, LbfgsbSettings};
 use crate::parallel::{par_map, par_map_init};
 use crate::planner::collision_cost::{add_point_gradient, CollisionCost, CollisionWorkspace};
 use crate::planner::contact_forces::{
-    pyramid_edges, solve_contact_forces, ContactPoint, ForceSettings, ForceWorkspace,
+    force_edges, solve_contact_forces, ContactPoint, ForceSettings, ForceWorkspace,
 };
 use crate::planner::control::{Control, Progress};
 use crate::planner::keyframe_vars::{KeyframeVars, Slot};
@@ -69,6 +69,8 @@ pub struct HeldContact {
     pub target: DVec3,
     /// Unit surface normal (world), out of the surface into the character.
     pub normal: DVec3,
+    /// The limb grips (`PlanParams::grip_limbs`): its force may point any way.
+    pub grip: bool,
 }
 
 /// How gradients are computed.
@@ -366,7 +368,9 @@ impl<'p, 'a> Objective<'p, 'a> {
             .iter()
             .map(|hs| {
                 hs.iter()
-                    .map(|h| pyramid_edges(h.normal, settings.friction, forces.edges).collect())
+                    .map(|h| {
+                        force_edges(h.normal, settings.friction, h.grip, forces.edges).collect()
+                    })
                     .collect()
             })
             .collect();
@@ -861,6 +865,7 @@ impl<'p, 'a> Objective<'p, 'a> {
                             position: w.data.omi[bp.joint].transform_point3(bp.local),
                             normal: h.normal,
                             friction: self.settings.friction,
+                            grip: h.grip,
                         }
                     })
                     .collect();
@@ -1149,6 +1154,7 @@ mod standing {
                 point: i,
                 target: *t,
                 normal: DVec3::Z,
+                grip: false,
             })
             .collect();
         let poses = [shifted(from), shifted(to)].concat();
@@ -1321,6 +1327,55 @@ mod standing {
         // Free, the pelvis is still moving left when the motion starts and ends.
         let [a, b] = end_speed(&free);
         assert!(a > 0.002 && b > 0.002, "end speeds {a} {b} m/s");
+    }
+
+    #[test]
+    fn feet_that_grip_hold_the_body_from_a_surface_that_can_only_pull() {
+        // The soles held against the underside of a ceiling (normal −z, into the character):
+        // pushing contacts push the body down, a grip holds it up.
+        let mut s = setup(DVec3::ZERO);
+        let plan = |s: &mut Setup, grip: bool| {
+            for h in s.held.iter_mut().flatten() {
+                (h.normal, h.grip) = (-DVec3::Z, grip);
+            }
+            unbounded(|c| full_dof(&problem(s), &s.initial, &FullDofSettings::default(), c))
+        };
+        let push = plan(&mut s, false);
+        assert!(push.stats.max_force_residual > 0.5, "{:?}", push.stats);
+        let grip = plan(&mut s, true);
+        assert!(grip.stats.max_force_residual < 0.01, "{:?}", grip.stats);
+        let weight = s.model.total_mass() * 9.81;
+        let fz: f64 = grip.forces.at(0, 0.5).map(|f| f.z).sum();
+        assert!(
+            (fz - weight).abs() < 0.02 * weight,
+            "the grips carry {fz} N of {weight} N"
+        );
+        // The metrics take the pulling forces for what they are: fine from a grip, a violation
+        // from a pushing contact.
+        use crate::planner::metrics::{measure, ForceSource, MetricsProblem};
+        let pulls = |s: &Setup| {
+            let mp = MetricsProblem {
+                model: &s.model,
+                scene: &s.scene,
+                pairs: &s.pairs,
+                points: &s.points,
+                held: &s.held,
+                skip_scene: &s.skip,
+                friction: 0.8,
+            };
+            let (_, summary, _) = measure(
+                &mp,
+                &grip.trajectory,
+                &s.times,
+                ForceSource::Planned(&grip.forces),
+            );
+            summary.pull_violations
+        };
+        assert_eq!(pulls(&s), 0);
+        for h in s.held.iter_mut().flatten() {
+            h.grip = false;
+        }
+        assert!(pulls(&s) > 0);
     }
 
     #[test]

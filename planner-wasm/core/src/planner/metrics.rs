@@ -155,6 +155,7 @@ pub fn measure(
                         position: fc.positions[h.point],
                         normal: h.normal,
                         friction: p.friction,
+                        grip: h.grip,
                     })
                     .collect();
                 solve_contact_forces(
@@ -183,7 +184,9 @@ pub fn measure(
             fc.normals[h.point] = h.normal;
             let fnormal = f.dot(h.normal);
             let ft = (*f - h.normal * fnormal).length();
-            if fnormal < -CONE_TOLERANCE * weight {
+            if h.grip {
+                // A grip may pull and shear: no cone to leave.
+            } else if fnormal < -CONE_TOLERANCE * weight {
                 pull += 1;
             } else if ft > p.friction * fnormal.max(0.0) + CONE_TOLERANCE * weight {
                 cone += 1;

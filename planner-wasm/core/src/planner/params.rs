@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::model::Limb;
 use crate::planner::collision_free::CollisionFreeSettings;
 use crate::planner::full_dof::{FullDofSettings, Gradient};
 use crate::planner::min_jerk::KeyVelocities;
@@ -32,6 +33,10 @@ pub struct PlanParams {
     pub key_velocities: KeyVelocities,
     /// Coulomb friction coefficient of every contact.
     pub friction: f64,
+    /// Limbs that grip what they touch (a hand closed around a climbing hold, a rung, a bar): their
+    /// contact forces may pull and point any way. The other limbs' forces push inside their
+    /// friction cones.
+    pub grip_limbs: Vec<Limb>,
     /// Seed of every random choice (phase-2 restarts).
     pub seed: u64,
     /// Wall-clock budget of the whole run (s); optimisers stop at it and keep their best.
@@ -48,6 +53,7 @@ impl Default for PlanParams {
             keyframe_spacing_s: 0.15,
             key_velocities: KeyVelocities::FreeLimbs,
             friction: 0.8,
+            grip_limbs: vec![],
             seed: 1,
             time_budget_s: 120.0,
             repair: RepairSettings::default(),

@@ -201,7 +201,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         .clamp(1, 64);
 
     // Phase 1.
-    let schedule = ContactSchedule::new(model, input.poses);
+    let schedule = ContactSchedule::new(model, input.poses, &params.grip_limbs);
     let poses: Vec<f64> = input
         .poses
         .iter()

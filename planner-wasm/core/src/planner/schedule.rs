@@ -12,7 +12,7 @@
 
 use glam::DVec3;
 
-use crate::model::Model;
+use crate::model::{Limb, Model};
 use crate::planner::collision_free::SegmentFreedom;
 use crate::planner::full_dof::{BodyPoint, HeldContact};
 use crate::planner::problem::RepairedPose;
@@ -36,8 +36,8 @@ pub struct ContactSchedule {
 }
 
 impl ContactSchedule {
-    /// The schedule of the repaired key poses.
-    pub fn new(model: &Model, poses: &[RepairedPose]) -> ContactSchedule {
+    /// The schedule of the repaired key poses; the contacts of the limbs in `grips` are grips.
+    pub fn new(model: &Model, poses: &[RepairedPose], grips: &[Limb]) -> ContactSchedule {
         let mut points = vec![];
         let mut first_point = vec![];
         for (ei, ee) in model.end_effectors.iter().enumerate() {
@@ -86,6 +86,7 @@ impl ContactSchedule {
                             point: first_point[ei] + k,
                             target: *target,
                             normal: a.normal,
+                            grip: grips.contains(&ee.limb),
                         });
                     }
                     for c in end_capsules(ei) {

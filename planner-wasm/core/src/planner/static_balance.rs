@@ -62,6 +62,8 @@ pub struct BalancePoint {
     pub normal: DVec3,
     /// Force the surface exerts on the character (N, world), from the friction-pyramid solve.
     pub force: DVec3,
+    /// The limb grips: the force may pull and point any way (no friction cone).
+    pub grip: bool,
 }
 
 /// The static balance of a pose.
@@ -102,11 +104,13 @@ const LARGE_FRICTION: f64 = 10.0;
 const MOMENT_ARM: f64 = 0.1;
 
 /// The static balance of configuration `q` (nv) with the limbs in `active` in contact, friction
-/// `mu`. `tolerance` is the fraction of the weight the residual may reach (e.g. 0.01).
+/// `mu`, the limbs in `grips` gripping (their forces may pull). `tolerance` is the fraction of the
+/// weight the residual may reach (e.g. 0.01).
 pub fn static_balance(
     model: &Model,
     q: &[f64],
     active: &[Limb],
+    grips: &[Limb],
     mu: f64,
     tolerance: f64,
 ) -> Result<StaticBalance> {
@@ -142,6 +146,7 @@ pub fn static_balance(
                 position: p,
                 normal: -fk.normal,
                 friction: mu,
+                grip: grips.contains(&ee.limb),
             });
         }
     }
@@ -239,6 +244,7 @@ pub fn static_balance(
                 position: p.position,
                 normal: p.normal,
                 force,
+                grip: p.grip,
             })
             .collect(),
         force_residual: sol.force_residual,
@@ -264,11 +270,16 @@ fn limb_name(limb: Limb) -> &'static str {
 fn explain(v: Verdict, margin: Option<f64>, mu: f64) -> String {
     match v {
         Verdict::Balanced => match margin {
+            // Only gripping hands can hold a centre of mass outside the polygon.
+            Some(m) if m < 0.0 => format!(
+                "Balanced: the gripping hands hold the centre of mass {:.0} cm outside the support polygon.",
+                -m * 100.0
+            ),
             Some(m) => format!(
                 "Balanced: the centre of mass is {:.0} cm inside the support polygon.",
                 m * 100.0
             ),
-            None => "Balanced: the contacts push within their friction cones.".into(),
+            None => "Balanced: the contacts hold the body (pushing ones within their friction cones).".into(),
         },
         Verdict::NoContact => "Not balanced: nothing supports the body (no contact is on).".into(),
         Verdict::ComOutsideSupport => format!(
