@@ -134,6 +134,10 @@ pub struct PlanOutput {
     /// Limbs whose placement at a key pose was moved onto the previous pose's hold, because the
     /// two were closer than `HOLD_SNAP_DISTANCE`: (pose, limb, distance moved in m).
     pub snapped_holds: Vec<(usize, Limb, f64)>,
+    /// Held limbs solved again on the previous key pose's branch (see `consolidate_holds`):
+    /// (pose, limb, largest change of the limb's own joints from the previous pose before and
+    /// after, rad).
+    pub realigned_holds: Vec<(usize, Limb, f64, f64)>,
     /// Plain-language findings about the problem (segments nothing holds, unmet contacts).
     pub diagnostics: Vec<String>,
     /// Segments phase 3 optimised (all of them, unless a warm start kept some).
@@ -190,7 +194,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         }
     }
     let params = input.params;
-    let (consolidated, snapped) = consolidate_holds(model, input.poses, params);
+    let (consolidated, snapped, realigned) = consolidate_holds(model, input.poses, params);
     let input = &PlanInput {
         poses: &consolidated,
         ..*input
@@ -367,6 +371,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         cancelled: control.cancelled(),
         diagnostics,
         snapped_holds: snapped,
+        realigned_holds: realigned,
         times,
         reoptimised_segments: (0..n - 1).filter(|&s| !kept[s]).collect(),
         key_poses: input.poses.to_vec(),
@@ -466,19 +471,42 @@ fn project_onto_contacts(
 /// on a hold a few centimetres apart from pose to pose).
 pub const HOLD_SNAP_DISTANCE: f64 = 0.1;
 
+/// A held limb whose own joints differ by more than this (rad) between two key poses is tried on
+/// the previous pose's branch (see `consolidate_holds`).
+const BRANCH_GAP: f64 = 1.0;
+
+/// The new solution is taken only when it is at least this much nearer the previous pose (a
+/// branch flip: the same placement far away in joint space), not for an arm that reaches
+/// differently because the body moved (the push scenario's right arm, 1.70 → 1.52 rad; the climb
+/// has flips of 2.3 → 1.4 and 3.1 → 0.3 rad).
+const BRANCH_GAIN: f64 = 0.7;
+
 /// Makes holds consistent across key poses: where a limb is active at poses j and j+1 with
 /// placements less than `HOLD_SNAP_DISTANCE` apart, pose j+1 takes pose j's targets, and inverse
 /// kinematics on that limb's own chain moves the pose onto them.
+///
+/// Then, for every limb held from pose j to j+1 whose own joints jump by more than `BRANCH_GAP`:
+/// the same placement of a hand can have wrist angles far apart (RB-PRM's wrists are
+/// `continuous`, and Euler angles have two solutions), and joint-space interpolation between the
+/// two swings the hand off its hold. The limb is solved again from pose j's values of its joints
+/// and takes the new solution when it is on the hold and far nearer pose j (`BRANCH_GAIN`). Returns the poses, the
+/// snapped holds (pose, limb, distance moved in m) and the realigned limbs (pose, limb, largest
+/// joint change from the previous pose before and after, rad).
+#[allow(clippy::type_complexity)]
 fn consolidate_holds(
     model: &Model,
     poses: &[RepairedPose],
     params: &PlanParams,
-) -> (Vec<RepairedPose>, Vec<(usize, Limb, f64)>) {
+) -> (
+    Vec<RepairedPose>,
+    Vec<(usize, Limb, f64)>,
+    Vec<(usize, Limb, f64, f64)>,
+) {
     use crate::planner::ik::{solve_ik, IkProblem};
     let centre =
         |pts: &[glam::DVec3]| pts.iter().copied().sum::<glam::DVec3>() / pts.len().max(1) as f64;
     let mut out = poses.to_vec();
-    let mut snapped = vec![];
+    let (mut snapped, mut realigned) = (vec![], vec![]);
     for j in 1..out.len() {
         let mut goals = vec![];
         let mut free = vec![false; model.nv()];
@@ -510,19 +538,60 @@ fn consolidate_holds(
             cur.points = points;
             cur.normal = normal;
         }
-        if goals.is_empty() {
-            continue;
+        if !goals.is_empty() {
+            // Only the snapped limbs' own joints move, so the other contacts stay where they are.
+            let mut problem = IkProblem::new(model, &out[j].q);
+            problem.regularization = PROJECTION_REGULARIZATION;
+            problem.points = goals;
+            problem.free = free;
+            if let Ok(r) = solve_ik(&problem, &out[j].q, &params.repair.ik) {
+                out[j].q = r.q;
+            }
         }
-        // Only the snapped limbs' own joints move, so the other contacts stay where they are.
-        let mut problem = IkProblem::new(model, &out[j].q);
-        problem.regularization = PROJECTION_REGULARIZATION;
-        problem.points = goals;
-        problem.free = free;
-        if let Ok(r) = solve_ik(&problem, &out[j].q, &params.repair.ik) {
-            out[j].q = r.q;
+        for c in 0..out[j].contacts.len() {
+            let cur = &out[j].contacts[c];
+            let held = out[j - 1]
+                .contacts
+                .iter()
+                .any(|p| p.effector == cur.effector && p.points == cur.points);
+            let chain: Vec<usize> = model.own_chain(cur.effector).collect();
+            let gap = |q: &[f64]| {
+                chain
+                    .iter()
+                    .map(|&k| (q[k] - out[j - 1].q[k]).abs())
+                    .fold(0.0, f64::max)
+            };
+            let before = gap(&out[j].q);
+            if !held || before <= BRANCH_GAP {
+                continue;
+            }
+            let mut seed = out[j].q.clone();
+            for &k in &chain {
+                seed[k] = out[j - 1].q[k];
+            }
+            let mut problem = IkProblem::new(model, &seed);
+            problem.regularization = PROJECTION_REGULARIZATION;
+            problem.points = crate::planner::repair::patch_goals(
+                model,
+                cur.effector,
+                &cur.points,
+                params.repair.contact_weight,
+            )
+            .collect();
+            problem.free = vec![false; model.nv()];
+            for &k in &chain {
+                problem.free[k] = true;
+            }
+            if let Ok(r) = solve_ik(&problem, &seed, &params.repair.ik) {
+                let after = gap(&r.q);
+                if r.max_point_error <= PROJECTION_TOLERANCE && after < BRANCH_GAIN * before {
+                    realigned.push((j, model.end_effectors[cur.effector].limb, before, after));
+                    out[j].q = r.q;
+                }
+            }
         }
     }
-    (out, snapped)
+    (out, snapped, realigned)
 }
 
 /// Findings a user should read before trusting the plan: segments where no contact is held
@@ -560,4 +629,70 @@ fn unbalanced(snap: &Snapshot, times: &[f64], mass: f64) -> Option<String> {
             times.get(frame).copied().unwrap_or(0.0)
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::character::rocketbox::{build_rocketbox, RocketboxOptions};
+    use crate::data::Data;
+    use crate::planner::problem::ContactTarget;
+    use crate::planner::repair::patch_fk;
+
+    const URDF: &str = include_str!("../../tests/fixtures/itomp/rocketbox_male.urdf");
+
+    #[test]
+    fn a_held_hand_given_its_wrist_a_turn_more_is_solved_again_on_the_first_poses_branch() {
+        // Rocketbox standing, the right hand on a hold at both poses, the second pose's wrist
+        // turned by 2π (the same placement, as continuous joints allow): interpolating between
+        // them would spin the hand off the hold.
+        let mut model =
+            build_rocketbox(URDF, "rocketbox_male.urdf", &RocketboxOptions::default()).unwrap();
+        let wrist = model
+            .joints
+            .iter()
+            .position(|j| j.name == "right_hand_z_joint")
+            .unwrap();
+        (
+            model.joints[wrist].limits.lower,
+            model.joints[wrist].limits.upper,
+        ) = (-10.0, 10.0);
+        let hand = model
+            .end_effectors
+            .iter()
+            .position(|e| e.limb == Limb::RightHand)
+            .unwrap();
+        let q0 = vec![0.0; model.nv()];
+        let mut data = Data::new(&model);
+        crate::algorithm::forward_kinematics(&model, &mut data, &q0);
+        let fk = patch_fk(&model, &data, hand);
+        let contact = ContactTarget {
+            limb: Limb::RightHand,
+            effector: hand,
+            points: fk.points.clone(),
+            normal: -fk.normal,
+        };
+        let mut q1 = q0.clone();
+        q1[wrist] += std::f64::consts::TAU;
+        let poses = [q0.clone(), q1].map(|q| RepairedPose {
+            q,
+            contacts: vec![contact.clone()],
+        });
+        let (out, snapped, realigned) = consolidate_holds(&model, &poses, &PlanParams::default());
+        assert!(snapped.is_empty(), "the hold is the same: {snapped:?}");
+        assert_eq!(realigned.len(), 1, "{realigned:?}");
+        let (pose, limb, before, after) = realigned[0];
+        assert_eq!((pose, limb), (1, Limb::RightHand));
+        assert!(
+            (before - std::f64::consts::TAU).abs() < 1e-9 && after < 1e-3,
+            "{realigned:?}"
+        );
+        assert!(out[1].q[wrist].abs() < 1e-3, "wrist {}", out[1].q[wrist]);
+        // Still on the hold.
+        crate::algorithm::forward_kinematics(&model, &mut data, &out[1].q);
+        let on = patch_fk(&model, &data, hand);
+        for (a, b) in on.points.iter().zip(&fk.points) {
+            assert!(a.distance(*b) < 1e-3);
+        }
+    }
 }
