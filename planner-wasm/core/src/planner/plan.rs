@@ -485,13 +485,9 @@ const BRANCH_GAIN: f64 = 0.7;
 /// placements less than `HOLD_SNAP_DISTANCE` apart, pose j+1 takes pose j's targets, and inverse
 /// kinematics on that limb's own chain moves the pose onto them.
 ///
-/// Then, for every limb held from pose j to j+1 whose own joints jump by more than `BRANCH_GAP`:
-/// the same placement of a hand can have wrist angles far apart (RB-PRM's wrists are
-/// `continuous`, and Euler angles have two solutions), and joint-space interpolation between the
-/// two swings the hand off its hold. The limb is solved again from pose j's values of its joints
-/// and takes the new solution when it is on the hold and far nearer pose j (`BRANCH_GAIN`). Returns the poses, the
-/// snapped holds (pose, limb, distance moved in m) and the realigned limbs (pose, limb, largest
-/// joint change from the previous pose before and after, rad).
+/// Then every limb held from pose j to j+1 is kept on pose j's branch (`realign_held_limb`).
+/// Returns the poses, the snapped holds (pose, limb, distance moved in m) and the realigned limbs
+/// (pose, limb, largest joint change from the previous pose before and after, rad).
 #[allow(clippy::type_complexity)]
 fn consolidate_holds(
     model: &Model,
@@ -554,44 +550,67 @@ fn consolidate_holds(
                 .contacts
                 .iter()
                 .any(|p| p.effector == cur.effector && p.points == cur.points);
-            let chain: Vec<usize> = model.own_chain(cur.effector).collect();
-            let gap = |q: &[f64]| {
-                chain
-                    .iter()
-                    .map(|&k| (q[k] - out[j - 1].q[k]).abs())
-                    .fold(0.0, f64::max)
-            };
-            let before = gap(&out[j].q);
-            if !held || before <= BRANCH_GAP {
+            if !held {
                 continue;
             }
-            let mut seed = out[j].q.clone();
-            for &k in &chain {
-                seed[k] = out[j - 1].q[k];
-            }
-            let mut problem = IkProblem::new(model, &seed);
-            problem.regularization = PROJECTION_REGULARIZATION;
-            problem.points = crate::planner::repair::patch_goals(
-                model,
-                cur.effector,
-                &cur.points,
-                params.repair.contact_weight,
-            )
-            .collect();
-            problem.free = vec![false; model.nv()];
-            for &k in &chain {
-                problem.free[k] = true;
-            }
-            if let Ok(r) = solve_ik(&problem, &seed, &params.repair.ik) {
-                let after = gap(&r.q);
-                if r.max_point_error <= PROJECTION_TOLERANCE && after < BRANCH_GAIN * before {
-                    realigned.push((j, model.end_effectors[cur.effector].limb, before, after));
-                    out[j].q = r.q;
-                }
+            if let Some((q, before, after)) =
+                realign_held_limb(model, &out[j - 1].q, &out[j], cur, params)
+            {
+                realigned.push((j, cur.limb, before, after));
+                out[j].q = q;
             }
         }
     }
     (out, snapped, realigned)
+}
+
+/// A limb held from the previous key pose (configuration `prev`) to `pose`, whose own joints jump
+/// by more than `BRANCH_GAP`: the same placement of a hand can have wrist angles far apart
+/// (RB-PRM's wrists are `continuous`, and Euler angles have two solutions), and joint-space
+/// interpolation between the two swings the hand off its hold. Solves the limb again from
+/// `prev`'s values of its own joints; returns the new configuration and the largest joint change
+/// from `prev` before and after (rad) when the solution is on the hold and nearer by
+/// `BRANCH_GAIN`.
+fn realign_held_limb(
+    model: &Model,
+    prev: &[f64],
+    pose: &RepairedPose,
+    contact: &crate::planner::problem::ContactTarget,
+    params: &PlanParams,
+) -> Option<(Vec<f64>, f64, f64)> {
+    use crate::planner::ik::{solve_ik, IkProblem};
+    let chain: Vec<usize> = model.own_chain(contact.effector).collect();
+    let gap = |q: &[f64]| {
+        chain
+            .iter()
+            .map(|&k| (q[k] - prev[k]).abs())
+            .fold(0.0, f64::max)
+    };
+    let before = gap(&pose.q);
+    if before <= BRANCH_GAP {
+        return None;
+    }
+    let mut seed = pose.q.clone();
+    for &k in &chain {
+        seed[k] = prev[k];
+    }
+    let mut problem = IkProblem::new(model, &seed);
+    problem.regularization = PROJECTION_REGULARIZATION;
+    problem.points = crate::planner::repair::patch_goals(
+        model,
+        contact.effector,
+        &contact.points,
+        params.repair.contact_weight,
+    )
+    .collect();
+    problem.free = vec![false; model.nv()];
+    for &k in &chain {
+        problem.free[k] = true;
+    }
+    let r = solve_ik(&problem, &seed, &params.repair.ik).ok()?;
+    let after = gap(&r.q);
+    (r.max_point_error <= PROJECTION_TOLERANCE && after < BRANCH_GAIN * before)
+        .then_some((r.q, before, after))
 }
 
 /// Findings a user should read before trusting the plan: segments where no contact is held
