@@ -8,7 +8,8 @@
 //! f = Σ_k β_k (n + μ (cos θ_k t₁ + sin θ_k t₂)), β ≥ 0, θ_k = 2πk/K,
 //! so unilaterality and friction hold by construction (the paper constrains neither). A *grip*
 //! (a hand closed around a hold or a bar) can pull as well as push: its K edges span every
-//! direction (`force_edges`), so its force is free. The β solve min ‖A β − w_req‖²_W + ε ‖β‖² with β ≥ 0 is a small NNLS (`optim::nnls`).
+//! direction (`force_edges`), so its force is free. The β solve
+//! min ‖A β − w_req‖²_W + ε ‖β‖² with β ≥ 0 is a small NNLS (`optim::nnls`).
 
 use glam::DVec3;
 
