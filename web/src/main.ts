@@ -229,7 +229,13 @@ const teach = new TeachPanel({
   },
   lessons: {
     useScenario,
-    selectKeyPose(i) { const k = store.project.keyPoses[i]; if (k) store.select(k.id); },
+    async selectKeyPose(i) {
+      const k = store.project.keyPoses[i];
+      if (!k) return;
+      store.select(k.id);
+      await showSelectedPose();
+    },
+    focusView: () => player.focus(),
     setContact(i, limb, active) {
       const k = store.project.keyPoses[i];
       if (k && isContactActive(k, limb) !== active) store.run(toggleContact(store.project, k.id, limb));

@@ -9,8 +9,10 @@ import type { Limb } from '../state/Project';
 export interface LessonHost {
   /** Switches to a built-in scenario (its key poses) and waits until it is shown. */
   useScenario(name: string): Promise<void>;
-  /** Selects key pose `index` (0-based) and shows it. */
-  selectKeyPose(index: number): void;
+  /** Selects key pose `index` (0-based); resolves once it is shown. */
+  selectKeyPose(index: number): Promise<void>;
+  /** Frames the camera on what is shown, head to feet. */
+  focusView(): void;
   /** Sets a limb's contact in key pose `index`. */
   setContact(index: number, limb: Limb, active: boolean): void;
   /** Picks what the drag handle moves (a limb, or the body). */
@@ -40,7 +42,7 @@ export const LESSONS: Lesson[] = [
     ],
     async setup(h) {
       await h.useScenario('walk');
-      h.selectKeyPose(0);
+      await h.selectKeyPose(0);
       h.setContact(0, 'right_foot', false);
       h.setOverlay('support', true);
       h.setOverlay('com', true);
@@ -57,7 +59,7 @@ export const LESSONS: Lesson[] = [
     ],
     async setup(h) {
       await h.useScenario('walk');
-      h.selectKeyPose(0);
+      await h.selectKeyPose(0);
       await h.addWallBesideRightHand();
       h.setOverlay('cones', true);
       h.setOverlay('forces', true);
@@ -74,7 +76,8 @@ export const LESSONS: Lesson[] = [
     ],
     async setup(h) {
       await h.useScenario('climb');
-      h.selectKeyPose(14); // the body hangs off the wall: only gripping hands hold it
+      await h.selectKeyPose(14); // the body hangs off the wall: only gripping hands hold it
+      h.focusView(); // high up the wall, out of the first view
       h.setOverlay('cones', true);
       h.setOverlay('forces', true);
     },
@@ -89,7 +92,7 @@ export const LESSONS: Lesson[] = [
     ],
     async setup(h) {
       await h.useScenario('suitcase');
-      h.selectKeyPose(0);
+      await h.selectKeyPose(0);
       h.setOverlay('forces', true);
       h.setOverlay('com', true);
     },
