@@ -334,14 +334,19 @@ impl Model {
 
     /// A copy of this model carrying `payload`: its mass merged into the carrying body, and its
     /// capsule (if any) added to the collision capsules, excluded from self collision with the
-    /// capsules of the carrying body and its parent (the hand and forearm that hold it).
+    /// capsules of the carrying body and of the nearest ancestor that has capsules (the hand and
+    /// forearm that hold it; a wrist split into single-axis joints puts capsule-less joints
+    /// between the two).
     pub fn with_payload(&self, payload: Payload) -> Model {
         let mut m = self.clone();
         let body = &mut m.joints[payload.joint].body;
         *body = body.add(&payload.inertia);
         if let Some(c) = &payload.capsule {
             let new = m.capsules.len();
-            let parent = m.joints[payload.joint].parent;
+            let mut parent = m.joints[payload.joint].parent;
+            while let Some(p) = parent.filter(|&p| !m.capsules.iter().any(|c| c.joint == p)) {
+                parent = m.joints[p].parent;
+            }
             for (i, other) in m.capsules.iter().enumerate() {
                 if other.joint == payload.joint || Some(other.joint) == parent {
                     m.self_collision_exclusions.push((i, new));

@@ -36,6 +36,33 @@ fn mocap_scenarios_carry_their_payloads() {
     assert!((suitcase.model.total_mass() - 90.0).abs() < 1e-9);
     assert!((beam.model.total_mass() - 100.0).abs() < 1e-9);
     assert_eq!(suitcase.model.capsules.len(), walk.model.capsules.len() + 1);
+    // The load never counts as colliding with the hand and forearm that hold it, though the
+    // BVH wrist is three single-axis joints and only the last carries the hand's capsule.
+    for sc in [&suitcase, &beam] {
+        let m = &sc.model;
+        let load = m.capsules.len() - 1;
+        let hand = m.capsules[load].joint;
+        let mut forearm = m.joints[hand].parent;
+        while let Some(j) = forearm.filter(|&j| !m.capsules.iter().any(|c| c.joint == j)) {
+            forearm = m.joints[j].parent;
+        }
+        let forearm = forearm.expect("the hand has an arm");
+        assert_ne!(
+            m.joints[hand].parent,
+            Some(forearm),
+            "a capsule-less joint in between"
+        );
+        for (i, c) in m.capsules[..load].iter().enumerate() {
+            if c.joint == hand || c.joint == forearm {
+                assert!(
+                    m.self_collision_exclusions.contains(&(i, load)),
+                    "{}: capsule {i} on {} may collide with the load",
+                    sc.spec.name,
+                    m.joints[c.joint].name
+                );
+            }
+        }
+    }
     // The captured frames between the two key poses are the naturalness reference.
     assert_eq!(walk.reference_motion.len(), 56);
     assert!((walk.reference_motion.last().unwrap().0 - walk.spec.duration_s).abs() < 1e-9);
