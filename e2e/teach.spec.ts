@@ -112,6 +112,12 @@ test('the climbing lesson shows gripping hands that pull, with cones only at the
     return ft - 0.8 * fn;
   }));
   expect(beyond).toBeGreaterThan(1);
+  // The shown pose's Motion marks the grips with friction −1 (the 3-D view draws no cone there).
+  const friction = await page.evaluate(() => {
+    const { motion, character } = (window as any).poise.player;
+    return character.contactPoints.map((p: any, i: number) => [p.limb, motion.contactActive[i] ? motion.friction[i] : null]);
+  });
+  for (const [limb, mu] of friction) expect(mu, limb).toBe(limb.endsWith('_hand') ? -1 : 0.8);
   // Two lines per friction cone: the two feet have cones, the gripping hands none.
   await expect(diagram(page).locator('[data-cone]')).toHaveCount(4);
   await expect(diagram(page).locator('[data-cone="left_hand"]')).toHaveCount(0);

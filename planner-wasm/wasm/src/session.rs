@@ -286,6 +286,8 @@ impl Session {
                 });
                 fc.active.push(on);
                 fc.normals.push(if on { n } else { glam::DVec3::ZERO });
+                fc.grips
+                    .push(on && self.params.grip_limbs.contains(&ee.limb));
             }
         }
         let zeros = [0.0];
@@ -297,7 +299,6 @@ impl Session {
             &[q],
             std::slice::from_ref(&fc),
             self.params.friction,
-            &self.params.grip_limbs,
             [&zeros, &zeros, &residual, &moment, &zeros],
         ));
         let json = serde_json::to_string(&balance).map_err(|e| JsError::new(&e.to_string()))?;
@@ -472,7 +473,6 @@ impl Session {
             out,
             snap,
             self.params.friction,
-            &self.params.grip_limbs,
         )))
     }
 
@@ -509,7 +509,6 @@ impl Session {
                     &plan.output,
                     &plan.output.final_,
                     self.params.friction,
-                    &self.params.grip_limbs,
                 );
                 motion_json(&self.sc.spec.name, model, &self.sc.scene, &m)
                     .to_string()

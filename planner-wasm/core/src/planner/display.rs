@@ -8,7 +8,7 @@ use serde_json::{json, Value};
 
 use crate::algorithm::{center_of_mass, forward_kinematics};
 use crate::data::Data;
-use crate::model::{Limb, Model};
+use crate::model::Model;
 use crate::planner::metrics::FrameContacts;
 use crate::planner::plan::{PlanOutput, Snapshot};
 use crate::scene::{PartKind, PieceShape, Scene};
@@ -77,25 +77,15 @@ pub struct MotionArrays {
 }
 
 /// The viewer's arrays for configurations `qs` at `times` with their contacts (one
-/// `FrameContacts` per frame, points effector-major as `ContactSchedule::points`), friction
-/// coefficient `mu`, the limbs that grip, and per-frame metrics.
+/// `FrameContacts` per frame), friction coefficient `mu` and per-frame metrics.
 pub fn motion_arrays(
     model: &Model,
     times: &[f64],
     qs: &[Vec<f64>],
     contacts: &[FrameContacts],
     mu: f64,
-    grips: &[Limb],
     metrics: ShownMetrics,
 ) -> MotionArrays {
-    let point_mu: Vec<f64> = model
-        .end_effectors
-        .iter()
-        .flat_map(|ee| {
-            let m = if grips.contains(&ee.limb) { -1.0 } else { mu };
-            ee.contact_points.iter().map(move |_| m)
-        })
-        .collect();
     let flat3 = |f: &dyn Fn(&FrameContacts) -> &Vec<glam::DVec3>| -> Vec<f64> {
         contacts
             .iter()
@@ -117,8 +107,12 @@ pub fn motion_arrays(
             .flat_map(|c| {
                 c.active
                     .iter()
-                    .zip(&point_mu)
-                    .map(|(a, m)| if *a { *m } else { 0.0 })
+                    .zip(&c.grips)
+                    .map(move |(a, g)| match (a, g) {
+                        (false, _) => 0.0,
+                        (true, true) => -1.0,
+                        (true, false) => mu,
+                    })
             })
             .collect(),
         contact_normals: flat3(&|c| &c.normals),
@@ -128,13 +122,7 @@ pub fn motion_arrays(
 
 /// The viewer's arrays of a plan's snapshot (initial, collision-free or final), sampled at the
 /// plan's output times.
-pub fn snapshot_arrays(
-    model: &Model,
-    out: &PlanOutput,
-    snap: &Snapshot,
-    mu: f64,
-    grips: &[Limb],
-) -> MotionArrays {
+pub fn snapshot_arrays(model: &Model, out: &PlanOutput, snap: &Snapshot, mu: f64) -> MotionArrays {
     let qs: Vec<Vec<f64>> = out
         .times
         .iter()
@@ -147,7 +135,6 @@ pub fn snapshot_arrays(
         &qs,
         &snap.contacts,
         mu,
-        grips,
         [
             &pf.penetration_m,
             &pf.self_penetration_m,

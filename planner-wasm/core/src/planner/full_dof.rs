@@ -2,13 +2,15 @@
 //! Eq. 3-7), with the constraints the paper leaves out.
 //!
 //! Variables: every keyframe's q_i and q̇_i (nv each; the first and last q̇ stay at their phase-2
-//! values, 0, so the motion starts and ends at rest, unless `free_end_velocities`), and for every contact point held over a keyframe interval the
-//! coefficients β ≥ 0 of its friction-pyramid edges at both ends of the interval. Forces are
-//! linear in β between keyframes, so every force of every sample is a non-negative combination
-//! of cone edges: it pushes and stays in its friction cone, exactly (the paper constrains
-//! neither); a gripping hand's edges span every direction instead (`force_edges`). Forces of points not in contact do not exist, so they are zero; at a key pose where
-//! a contact is made or broken the two sides have separate values, so forces may jump there as
-//! they do in reality. Where a contact persists the values are shared and forces are continuous.
+//! values, 0, so the motion starts and ends at rest, unless `free_end_velocities`), and for
+//! every contact point held over a keyframe interval the coefficients β ≥ 0 of its
+//! friction-pyramid edges at both ends of the interval. Forces are linear in β between
+//! keyframes, so every force of every sample is a non-negative combination of cone edges: it
+//! pushes and stays in its friction cone, exactly (the paper constrains neither); a gripping
+//! hand's edges span every direction instead (`force_edges`). Forces of points not in contact
+//! do not exist, so they are zero; at a key pose where a contact is made or broken the two
+//! sides have separate values, so forces may jump there as they do in reality. Where a contact
+//! persists the values are shared and forces are continuous.
 //!
 //! Cost, the mean over samples t (the output frames and keyframes) of
 //! - balance `w_bal (‖r_f‖² + ‖r_m / ℓ‖²) / (m g)²`, r the Newton-Euler residual of Eq. 6;
@@ -1073,10 +1075,19 @@ mod tests {
         obj.numerical_gradient(&x, &mut gn);
         (ga, gn)
     }
+
+    /// The number of optimisation variables of the problem.
+    pub(crate) fn variable_count(
+        problem: &FullDofProblem,
+        initial: &Trajectory,
+        settings: &FullDofSettings,
+    ) -> usize {
+        Objective::new(problem, initial, settings).n_vars()
+    }
 }
 
 #[cfg(test)]
-pub(crate) use tests::objective_gradient_check;
+pub(crate) use tests::{objective_gradient_check, variable_count};
 
 #[cfg(test)]
 mod standing {
@@ -1278,10 +1289,10 @@ mod standing {
             ..FullDofSettings::default()
         };
         let (ga, gn) = objective_gradient_check(&problem(&s), &s.initial, &settings);
-        let rest = objective_gradient_check(&problem(&s), &s.initial, &FullDofSettings::default());
+        let rest = variable_count(&problem(&s), &s.initial, &FullDofSettings::default());
         assert_eq!(
             ga.len(),
-            rest.0.len() + 2 * s.model.nv(),
+            rest + 2 * s.model.nv(),
             "both end velocities are variables"
         );
         let scale = gn.iter().fold(0.0f64, |m, v| m.max(v.abs()));

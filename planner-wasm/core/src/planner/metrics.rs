@@ -85,6 +85,8 @@ pub struct FrameContacts {
     pub active: Vec<bool>,
     /// Surface normal of held points (zero otherwise).
     pub normals: Vec<DVec3>,
+    /// Held by a grip (`HeldContact::grip`; false when not held).
+    pub grips: Vec<bool>,
 }
 
 /// Where forces come from.
@@ -144,6 +146,7 @@ pub fn measure(
             forces: vec![DVec3::ZERO; p.points.len()],
             active: vec![false; p.points.len()],
             normals: vec![DVec3::ZERO; p.points.len()],
+            grips: vec![false; p.points.len()],
         };
         let fs: Vec<DVec3> = match &forces {
             ForceSource::Planned(ft) => ft.at(k, u).collect(),
@@ -182,6 +185,7 @@ pub fn measure(
             fc.forces[h.point] = *f;
             fc.active[h.point] = true;
             fc.normals[h.point] = h.normal;
+            fc.grips[h.point] = h.grip;
             let fnormal = f.dot(h.normal);
             let ft = (*f - h.normal * fnormal).length();
             if h.grip {
