@@ -168,6 +168,38 @@ fn self_collisions_skip_exclusions() {
     assert!((out[0].contact.depth - 0.05).abs() < 1e-12);
 }
 
+/// The bounding-sphere rejection in `self_collisions` keeps every pair the closed form alone
+/// would keep: random capsules of body-part sizes, margins from 0 to 10 cm.
+#[test]
+fn self_collisions_find_every_pair_the_closed_form_finds() {
+    let mut rng = Rng(7);
+    let mut p = || DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 0.6;
+    let caps: Vec<WorldCapsule> = (0..40)
+        .map(|i| {
+            let a = p();
+            let b = if i % 7 == 0 { a } else { a + p() * 0.5 };
+            WorldCapsule::new(a, b, 0.02 + 0.002 * (i % 30) as f64)
+        })
+        .collect();
+    let pairs = SelfCollisionPairs::from_exclusions(caps.len(), &[]);
+    let mut out = Vec::new();
+    let mut kept = 0;
+    for margin in [0.0, 0.03, 0.1] {
+        self_collisions(&pairs, &caps, margin, &mut out);
+        let expected: Vec<(usize, usize)> = pairs
+            .pairs
+            .iter()
+            .copied()
+            .filter(|&(i, j)| capsule_capsule(&caps[i], &caps[j]).signed_distance <= margin)
+            .collect();
+        let found: Vec<(usize, usize)> = out.iter().map(|c| (c.i, c.j)).collect();
+        assert_eq!(found, expected, "margin {margin}");
+        assert!(found.len() < pairs.pairs.len(), "some pairs must be apart");
+        kept += found.len();
+    }
+    assert!(kept > 0, "some pairs must touch");
+}
+
 /// Tiny deterministic generator (xorshift) for seeded random directions.
 struct Rng(u64);
 impl Rng {

@@ -166,6 +166,16 @@ pub fn self_collisions(
         let (Some(ci), Some(cj)) = (capsules.get(i), capsules.get(j)) else {
             continue;
         };
+        // Every point of a capsule lies within half its axis plus its radius of the axis'
+        // middle, so pairs whose bounding spheres are farther apart than `max_distance` cannot
+        // qualify (most pairs of a body: a foot and the head).
+        let reach = 0.5 * (ci.a.distance(ci.b) + cj.a.distance(cj.b))
+            + ci.radius
+            + cj.radius
+            + max_distance;
+        if (0.5 * (ci.a + ci.b - cj.a - cj.b)).length_squared() > reach * reach {
+            continue;
+        }
         let c = capsule_capsule(ci, cj);
         if c.signed_distance <= max_distance {
             out.push(SelfContact { i, j, contact: c });
