@@ -200,6 +200,69 @@ fn self_collisions_find_every_pair_the_closed_form_finds() {
     assert!(kept > 0, "some pairs must touch");
 }
 
+/// The query reports every piece of the real truck scene within the margin of a capsule, as
+/// parry's own segment–shape distance judges it: the slab rejection in front of GJK must never
+/// drop a near piece. Random limb-sized capsules across the scene's bounds.
+#[test]
+fn scene_contacts_include_every_piece_within_the_margin() {
+    use parry3d_f64::math::Pose;
+    use parry3d_f64::query::distance;
+    use parry3d_f64::shape::Segment;
+    use poise_core::scene::PieceShape;
+    let c = read_collada(
+        include_str!("fixtures/itomp/truck_simple.dae"),
+        "truck_simple",
+        &ReadLimits::default(),
+    )
+    .unwrap();
+    let s = Scene::from_parts(&c.parts, &itomp_scene_transform("truck_simple").unwrap()).unwrap();
+    let mut rng = Rng(11);
+    let mut q = CapsuleSceneQuery::new();
+    let mut out = Vec::new();
+    let (mut near, mut far) = (0, 0);
+    for _ in 0..3000 {
+        let a = DVec3::new(
+            -4.5 + 7.6 * rng.unit(),
+            -4.0 + 3.9 * rng.unit(),
+            4.0 * rng.unit(),
+        );
+        let b = a + rng.dir() * (0.5 * rng.unit());
+        let cap = WorldCapsule::new(a, b, 0.05);
+        let margin = 0.05;
+        q.contacts(&s, &cap, margin, &mut out);
+        let seg = Segment::new(a, b);
+        for (i, piece) in s.pieces().iter().enumerate() {
+            let d = match &piece.shape {
+                PieceShape::Cuboid { shape, pose } => {
+                    distance(&Pose::IDENTITY, &seg, pose, shape)
+                        .unwrap()
+                        .distance
+                }
+                PieceShape::Convex(cv) => {
+                    distance(&Pose::IDENTITY, &seg, &Pose::IDENTITY, cv)
+                        .unwrap()
+                        .distance
+                }
+                PieceShape::Mesh(tm) => {
+                    distance(&Pose::IDENTITY, &seg, &Pose::IDENTITY, tm)
+                        .unwrap()
+                        .distance
+                }
+                _ => continue,
+            };
+            let reported = out.iter().any(|c| c.piece == i);
+            if d - cap.radius < margin - 1e-9 {
+                near += 1;
+                assert!(reported, "piece {i} at {d} m from {a} {b} was not reported");
+            } else if d - cap.radius > margin + 1e-9 {
+                far += 1;
+                assert!(!reported, "piece {i} at {d} m from {a} {b} was reported");
+            }
+        }
+    }
+    assert!(near > 100 && far > 1000, "{near} near, {far} far");
+}
+
 /// Tiny deterministic generator (xorshift) for seeded random directions.
 struct Rng(u64);
 impl Rng {

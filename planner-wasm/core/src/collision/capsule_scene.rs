@@ -19,7 +19,7 @@ use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::math::Pose;
 use parry3d_f64::query::epa::EPA;
 use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
-use parry3d_f64::shape::{Segment, SupportMap, Triangle};
+use parry3d_f64::shape::{ConvexPolyhedron, Segment, SupportMap, Triangle};
 
 /// Contact of a capsule with one scene piece, world frame, metres.
 ///
@@ -118,12 +118,34 @@ impl CapsuleSceneQuery {
         scene.for_each_candidate(&aabb, |i| {
             let piece = &scene.pieces()[i];
             let hit = match &piece.shape {
-                PieceShape::Cuboid { shape, pose } => self.support(&seg, pose, shape, reach),
-                PieceShape::Convex(c) => self.support(&seg, &Pose::IDENTITY, c, reach),
+                PieceShape::Cuboid { shape, pose } => {
+                    let (a, b) = (
+                        pose.inverse_transform_point(cap.a),
+                        pose.inverse_transform_point(cap.b),
+                    );
+                    let h = shape.half_extents;
+                    if !segment_meets_box(a, b, -h, h, reach) {
+                        return;
+                    }
+                    self.support(&seg, pose, shape, reach)
+                }
+                PieceShape::Convex(c) => {
+                    let (lo, hi) = (piece.aabb.mins, piece.aabb.maxs);
+                    if !segment_meets_box(cap.a, cap.b, lo, hi, reach)
+                        || beyond_a_face(c, cap.a, cap.b, reach)
+                    {
+                        return;
+                    }
+                    self.support(&seg, &Pose::IDENTITY, c, reach)
+                }
                 PieceShape::Mesh(tm) => {
                     let mut best: Option<(f64, DVec3, DVec3, DVec3)> = None;
                     for t in tm.bvh().intersect_aabb(&aabb) {
                         let tri: Triangle = tm.triangle(t);
+                        let (lo, hi) = (tri.a.min(tri.b).min(tri.c), tri.a.max(tri.b).max(tri.c));
+                        if !segment_meets_box(cap.a, cap.b, lo, hi, reach) {
+                            continue;
+                        }
                         let h = self
                             .support(&seg, &Pose::IDENTITY, &tri, reach)
                             .or_else(|| {
@@ -207,6 +229,47 @@ impl CapsuleSceneQuery {
         let d = (p2 - p1).dot(n1);
         Some((d, p1, p2, -n1))
     }
+}
+
+/// Whether the segment `a`–`b` meets the axis-aligned box `lo`–`hi` grown by `grow` on every
+/// side (slab test). A segment that misses a piece's box grown by the reach is farther than the
+/// reach from the piece: the grown box holds every point within the reach of it. This and
+/// `beyond_a_face` spare GJK the candidates the BVH gives that are not near the limb.
+fn segment_meets_box(a: DVec3, b: DVec3, lo: DVec3, hi: DVec3, grow: f64) -> bool {
+    let (lo, hi) = (lo - DVec3::splat(grow), hi + DVec3::splat(grow));
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for k in 0..3 {
+        if d[k].abs() < 1e-15 {
+            if a[k] < lo[k] || a[k] > hi[k] {
+                return false;
+            }
+        } else {
+            let inv = 1.0 / d[k];
+            let (mut u, mut v) = ((lo[k] - a[k]) * inv, (hi[k] - a[k]) * inv);
+            if u > v {
+                std::mem::swap(&mut u, &mut v);
+            }
+            t0 = t0.max(u);
+            t1 = t1.min(v);
+            if t0 > t1 {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// Whether both ends of the segment `a`–`b` lie more than `reach` outside one face plane of the
+/// convex polyhedron: the segment is then farther than `reach` from it (the polyhedron lies on
+/// the inner side of every face plane). Catches tilted solids whose world bounding box is loose
+/// (the truck's boxes, tilted with the truck, are convex pieces).
+fn beyond_a_face(c: &ConvexPolyhedron, a: DVec3, b: DVec3, reach: f64) -> bool {
+    let (points, face_vertices) = (c.points(), c.vertices_adj_to_face());
+    c.faces().iter().any(|f| {
+        let on = points[face_vertices[f.first_vertex_or_edge as usize] as usize];
+        f.normal.dot(a - on) > reach && f.normal.dot(b - on) > reach
+    })
 }
 
 /// When the segment lies in the triangle's plane and crosses it: penetration of the axis is 0
