@@ -34,3 +34,20 @@ test('bench.html times every kernel on every character', async ({ page }) => {
   await expect(status).toHaveAttribute('data-state', 'done');
   await expect(page.locator('table').first()).toContainText('rnea_derivatives');
 });
+
+test('bench.html?plan= plans a built-in scenario and reports it as poise bench does', async ({ page }) => {
+  test.setTimeout(120_000);
+  await page.goto('bench.html?plan=walk&runs=1');
+  const res = await page.evaluate(() => window.poiseBench);
+  expect([res.kernels.length, res.collision.length, res.plans.length]).toEqual([0, 0, 1]);
+  const r = res.plans[0];
+  expect([r.scenario, r.solver, r.threads, r.frames, r.dof, r.run, r.target]).toEqual(['walk', 'fast', 2, 64, 66, 0, 'wasm-threads']);
+  const p = r.timings;
+  // ms_per_frame is phases 1-3 over the frames; the worker's wall clock also holds repair and metrics.
+  expect(r.ms_per_frame * r.frames).toBeCloseTo(p.phase1 + p.phase2 + p.phase3, 0);
+  expect(r.wall_ms).toBeGreaterThan(p.phase1 + p.phase2 + p.phase3 + p.metrics);
+  expect(r.phase3_stop).toBe('Reached');
+  expect(r.metrics.max_force_residual_pct_weight).toBeLessThan(2);
+  await expect(page.getByRole('status', { name: 'Benchmark status' })).toHaveAttribute('data-state', 'done');
+  await expect(page.locator('table').first()).toContainText('walk #1');
+});

@@ -2,6 +2,7 @@
  * The benchmark page: fetches the fixture texts from `public/`, runs the kernel and collision
  * benchmarks of the wasm module in a worker, shows the tables, and exposes the result as
  * `window.poiseBench` (a promise; `scripts/bench-wasm.mjs` and `e2e/bench.spec.ts` read it).
+ * With `?plan=truck,walk` (and `&runs=N`) it plans those built-in scenarios instead.
  */
 import type { BenchReply, BenchRequest, BenchResult } from './protocol';
 
@@ -26,6 +27,20 @@ async function text(path: string): Promise<string> {
 
 async function runBench(): Promise<BenchResult> {
   const params = new URLSearchParams(location.search);
+  const plans = (params.get('plan') ?? '').split(',').filter((n) => /^[a-z0-9_-]+$/.test(n));
+  if (plans.length > 0) {
+    return inWorker({
+      build: params.get('build') === 'single' ? 'single' : 'auto',
+      iterations: 0,
+      collisionIterations: 0,
+      urdf: '',
+      bvh: '',
+      scenes: [],
+      plans,
+      runs: positiveInt(params.get('runs'), 1),
+      scenarioBase: new URL('./scenarios/', location.href).href,
+    });
+  }
   const [urdf, bvh, ...sceneTexts] = await Promise.all([
     text('./characters/rocketbox_male.urdf'),
     text('./mocap/131_02.bvh'),
@@ -38,7 +53,14 @@ async function runBench(): Promise<BenchResult> {
     urdf,
     bvh,
     scenes: SCENES.map((name, i) => ({ name, text: sceneTexts[i] })),
+    plans: [],
+    runs: 0,
+    scenarioBase: '',
   };
+  return inWorker(req);
+}
+
+async function inWorker(req: BenchRequest): Promise<BenchResult> {
   const worker = new Worker(new URL('./bench-worker.ts', import.meta.url), { type: 'module' });
   try {
     const reply = await new Promise<BenchReply>((resolve, reject) => {
@@ -82,7 +104,31 @@ function table(title: string, corner: string, rows: string[], cols: string[], ce
 
 const unique = (xs: string[]) => [...new Set(xs)];
 
+function showPlans(res: BenchResult): void {
+  const status = document.getElementById('bench-status')!;
+  status.textContent = `${res.version}, ${res.build} build (pool of ${res.poolThreads}), cross-origin isolated: ${res.isolated}`;
+  status.dataset.state = 'done';
+  status.dataset.build = res.build;
+  const p = res.plans;
+  const rowOf = (r: (typeof p)[number]) => `${r.scenario} #${r.run + 1}`;
+  const cols: [string, (r: (typeof p)[number]) => number][] = [
+    ['ms/frame (phases 1-3)', (r) => r.ms_per_frame],
+    ['wall ms', (r) => r.wall_ms],
+    ['phase 2 ms', (r) => r.timings.phase2],
+    ['phase 3 ms', (r) => r.timings.phase3],
+    ['phase 3 iterations', (r) => r.phase3_iterations],
+  ];
+  document.getElementById('bench-tables')!.append(
+    table('Plans of the built-in scenarios', 'scenario', p.map(rowOf), cols.map(([c]) => c), (row, col) => {
+      const r = p.find((x) => rowOf(x) === row);
+      const f = cols.find(([c]) => c === col)?.[1];
+      return r && f ? f(r) : undefined;
+    }),
+  );
+}
+
 function show(res: BenchResult): void {
+  if (res.plans.length > 0) return showPlans(res);
   const status = document.getElementById('bench-status')!;
   const k = res.kernels;
   status.textContent =

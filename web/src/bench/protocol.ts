@@ -22,10 +22,46 @@ export interface CollisionRecord {
   target: string;
 }
 
-/** What the page asks for: the fixture texts and the iteration counts. */
+/**
+ * One whole plan of a built-in scenario in the browser, fields named as in the records of
+ * `poise bench` (the CLI): the plan's time per output frame counts phases 1–3, `wall_ms` also
+ * repair, the metrics and the worker's polling, from `Session.start` to `Session.finish`.
+ */
+export interface PlanRecord {
+  scenario: string;
+  solver: string;
+  threads: number;
+  frames: number;
+  dof: number;
+  /** Phases 1–3 (ms) / frames, as result.json's `ms_per_frame`. */
+  ms_per_frame: number;
+  /** Start to finish as the page's worker sees it (ms). */
+  wall_ms: number;
+  repair_ms: number;
+  /** result.json's `timings_ms`: phase1, phase2, phase3, metrics, total (ms). */
+  timings: Record<string, number>;
+  phase3_iterations: number;
+  phase3_stop: string;
+  /** result.json's `metrics` summary. */
+  metrics: Record<string, number>;
+  /** Which run of this scenario (0 first; V8 tiers the module up during the first). */
+  run: number;
+  target: string;
+}
+
+/** What the page asks for: the fixture texts and the iteration counts, or the plans to time. */
 export interface BenchRequest {
   /** 'auto' takes the threaded build when cross-origin isolated, as the app does. */
   build: 'auto' | 'single';
+  /**
+   * Scenarios to plan (`public/scenarios/<name>.json`, fetched from `scenarioBase`); when not
+   * empty only the plans are timed, not the kernels.
+   */
+  plans: string[];
+  /** Plans of each scenario. */
+  runs: number;
+  /** Absolute URL of the scenarios' folder. */
+  scenarioBase: string;
   iterations: number;
   collisionIterations: number;
   urdf: string;
@@ -43,6 +79,7 @@ export interface BenchResult {
   userAgent: string;
   kernels: KernelRecord[];
   collision: CollisionRecord[];
+  plans: PlanRecord[];
 }
 
 export type BenchReply = { ok: true; value: BenchResult } | { ok: false; error: string };
