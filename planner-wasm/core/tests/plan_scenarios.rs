@@ -5,6 +5,7 @@ mod common;
 
 use common::load;
 use poise_core::planner::control::unbounded;
+use poise_core::planner::naturalness::naturalness;
 use poise_core::planner::pipeline::{plan_scenario, ScenarioPlan};
 use poise_core::scenario::LoadedScenario;
 
@@ -35,6 +36,11 @@ fn walking_comes_out_balanced_with_pushing_forces_inside_their_cones() {
     let weight = sc.model.total_mass() * 9.81;
     assert!((fz - weight).abs() < 0.1 * weight, "{fz} N of {weight} N");
     assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
+    // Closer to the captured in-between frames than phase 1's interpolation (issue 5's target).
+    let nat = |t| naturalness(&sc.model, t, &sc.reference_motion).unwrap();
+    let (n1, n3) = (nat(&out.initial.trajectory), nat(&out.final_.trajectory));
+    assert!(n3.rms_joint_error_deg < n1.rms_joint_error_deg, "{n1:?} {n3:?}");
+    assert!(n3.rms_com_error_cm < n1.rms_com_error_cm, "{n1:?} {n3:?}");
 }
 
 #[test]

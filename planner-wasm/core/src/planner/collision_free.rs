@@ -15,7 +15,7 @@
 use std::ops::ControlFlow;
 
 use crate::algorithm::forward_kinematics;
-use crate::collision::SelfCollisionPairs;
+use crate::collision::{self_collisions, SelfCollisionPairs, WorldCapsule};
 use crate::data::Data;
 use crate::model::Model;
 use crate::optim::lbfgsb::{minimize, LbfgsbSettings};
@@ -175,8 +175,58 @@ fn segment_samples(
         .collect()
 }
 
+/// The self-collision pairs phase 2 works on in a segment: the problem's, less those that
+/// already penetrate at one of the segment's key poses `ends`. Phase 2 cannot move a key pose,
+/// and the only way its free chains have to pull such a pair apart between the key poses is to
+/// bend what the key poses hold (walk's captured arm lies 3 cm inside the torso capsule at both
+/// of its key poses, and phase 2 twisted the spine by 4° to free it for a few frames): those
+/// pairs are left to phase 3, which moves the whole body and counts them (metrics count them
+/// too).
+fn pairs_apart_at_key_poses(
+    model: &Model,
+    pairs: &SelfCollisionPairs,
+    ends: [&[f64]; 2],
+) -> SelfCollisionPairs {
+    let mut data = Data::new(model);
+    let mut touching = vec![];
+    let mut contacts = vec![];
+    for q in ends {
+        forward_kinematics(model, &mut data, q);
+        let capsules: Vec<WorldCapsule> = model
+            .capsules
+            .iter()
+            .map(|c| {
+                let pose = &data.omi[c.joint];
+                WorldCapsule::new(
+                    pose.transform_point3(c.a),
+                    pose.transform_point3(c.b),
+                    c.radius,
+                )
+            })
+            .collect();
+        self_collisions(pairs, &capsules, 0.0, &mut contacts);
+        touching.extend(
+            contacts
+                .iter()
+                .filter(|c| c.contact.depth > 0.0)
+                .map(|c| (c.i, c.j)),
+        );
+    }
+    SelfCollisionPairs {
+        pairs: pairs
+            .pairs
+            .iter()
+            .copied()
+            .filter(|p| !touching.contains(p))
+            .collect(),
+        capsule_count: pairs.capsule_count,
+    }
+}
+
 struct SegmentObjective<'p, 'a> {
     problem: &'p CollisionFreeProblem<'a>,
+    /// The self-collision pairs of this segment (`pairs_apart_at_key_poses`).
+    pairs: SelfCollisionPairs,
     vars: KeyframeVars,
     samples: Vec<(usize, HermiteWeights, f64)>,
     x0: Vec<f64>,
@@ -207,7 +257,7 @@ impl SegmentObjective<'_, '_> {
         let cost_fn = CollisionCost {
             model: p.model,
             scene: p.scene,
-            pairs: p.pairs,
+            pairs: &self.pairs,
             margin: self.settings.margin,
             self_weight: 1.0,
         };
@@ -285,6 +335,7 @@ fn solve_segment(
     let samples = segment_samples(problem, initial, j);
     let objective = SegmentObjective {
         problem,
+        pairs: pairs_apart_at_key_poses(model, problem.pairs, [initial.q_at(a), initial.q_at(b)]),
         x0: vars.gather(initial),
         vars,
         samples,
@@ -627,5 +678,45 @@ mod tests {
         );
         assert_eq!((rep[0].starts, rep[0].iterations), (1, 0), "{:?}", rep[0]);
         assert_eq!(out, init);
+    }
+
+    /// The arm with a fixed upright capsule (a "torso", on the base) at x = 0.6 that the
+    /// forearm crosses when the arm is near horizontal; the upper arm stays clear of it.
+    fn arm_and_torso(half_height: f64) -> Model {
+        let mut m = arm();
+        m.capsules.push(Capsule {
+            name: "torso".into(),
+            joint: 5,
+            a: DVec3::new(0.6, 0.0, -half_height),
+            b: DVec3::new(0.6, 0.0, half_height),
+            radius: 0.05,
+        });
+        m
+    }
+
+    #[test]
+    fn a_self_penetration_held_by_a_key_pose_is_left_to_phase_3() {
+        let model = arm_and_torso(0.5);
+        let pairs = SelfCollisionPairs::new(&model);
+        assert_eq!(pairs.pairs, vec![(0, 2), (1, 2)]);
+        // Both key poses put the forearm through the torso: phase 2 leaves that pair alone and
+        // so the segment as it is.
+        let init = arm_segment(&model, [0.0, 0.0], [0.3, 0.0], 2);
+        let kept = pairs_apart_at_key_poses(&model, &pairs, [init.q_at(0), init.q_at(3)]);
+        assert_eq!(kept.pairs, vec![(0, 2)]);
+        let (out, rep) = plan_arm(
+            &model,
+            &one_box(DVec3::new(0.0, 0.0, -5.0), DVec3::splat(0.1)),
+            &init,
+            &CollisionFreeSettings::default(),
+        );
+        assert_eq!((rep[0].starts, rep[0].iterations), (1, 0), "{:?}", rep[0]);
+        assert_eq!(out, init);
+        // A short torso the forearm crosses only between the key poses (the arm swings from
+        // 0.6 rad above to 0.6 rad below the horizontal): the pair stays phase 2's.
+        let model = arm_and_torso(0.05);
+        let init = arm_segment(&model, [-0.6, 0.0], [0.6, 0.0], 2);
+        let kept = pairs_apart_at_key_poses(&model, &pairs, [init.q_at(0), init.q_at(3)]);
+        assert_eq!(kept.pairs, pairs.pairs);
     }
 }
