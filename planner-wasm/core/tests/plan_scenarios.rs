@@ -39,7 +39,10 @@ fn walking_comes_out_balanced_with_pushing_forces_inside_their_cones() {
     // Closer to the captured in-between frames than phase 1's interpolation (issue 5's target).
     let nat = |t| naturalness(&sc.model, t, &sc.reference_motion).unwrap();
     let (n1, n3) = (nat(&out.initial.trajectory), nat(&out.final_.trajectory));
-    assert!(n3.rms_joint_error_deg < n1.rms_joint_error_deg, "{n1:?} {n3:?}");
+    assert!(
+        n3.rms_joint_error_deg < n1.rms_joint_error_deg,
+        "{n1:?} {n3:?}"
+    );
     assert!(n3.rms_com_error_cm < n1.rms_com_error_cm, "{n1:?} {n3:?}");
 }
 
