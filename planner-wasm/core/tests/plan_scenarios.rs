@@ -46,6 +46,22 @@ fn walking_comes_out_balanced_with_pushing_forces_inside_their_cones() {
     assert!(n3.rms_com_error_cm < n1.rms_com_error_cm, "{n1:?} {n3:?}");
 }
 
+/// 15 kg in the right hand loads the wrist near its 15 N·m limit: phase 3 aims inside the limits
+/// (`torque_margin`, `range_margin`), so no output frame exceeds a torque or a joint range.
+#[test]
+fn carrying_a_suitcase_keeps_every_joint_and_torque_limit() {
+    let sc = load("suitcase");
+    let out = plan(&sc, &sc.spec.params).output;
+    let fin = &out.final_.summary;
+    assert_eq!(
+        (fin.joint_limit_violations, fin.torque_limit_violations),
+        (0, 0),
+        "{fin:?}"
+    );
+    assert!(fin.max_force_residual_pct_weight < 2.0, "{fin:?}");
+    assert!(fin.max_contact_slip_m < 2e-3, "{fin:?}");
+}
+
 #[test]
 fn pushing_a_box_keeps_both_hands_on_it_and_the_hands_push() {
     use poise_core::model::Limb;

@@ -97,6 +97,12 @@ pub struct FullDofSettings {
     /// Weight (1/rad² or 1/m²) of the squared excess of a joint position over its range at a
     /// sample (between keyframes, where the box constraints do not reach).
     pub position_limit_weight: f64,
+    /// The torque-limit term acts beyond this fraction of each effort limit below it, and the
+    /// range term this far (rad or m) inside each joint range, as the collision margin does for
+    /// contacts: a squared penalty only drives an excess towards zero, so aiming inside the
+    /// limits leaves the limits themselves kept (the metrics count any excess).
+    pub torque_margin: f64,
+    pub range_margin: f64,
     /// Torque scale (N·m) of joints without a finite effort limit.
     pub default_torque_scale: f64,
     /// Slip weight (1/m²).
@@ -143,6 +149,8 @@ impl Default for FullDofSettings {
             torque_weight: 1e-1,
             torque_limit_weight: 1e2,
             position_limit_weight: 1e6,
+            torque_margin: 0.02,
+            range_margin: 0.002,
             default_torque_scale: 200.0,
             slip_weight: 1e5,
             collision_weight: 1e4,
@@ -605,7 +613,8 @@ impl<'p, 'a> Objective<'p, 'a> {
                     continue;
                 }
                 let (tau, scale) = (w.data.tau[j], self.torque_scale[j]);
-                let excess = (tau.abs() - model.joints[j].limits.effort).max(0.0);
+                let excess =
+                    (tau.abs() - (1.0 - st.torque_margin) * model.joints[j].limits.effort).max(0.0);
                 torque += (tau / scale).powi(2);
                 over += (excess / scale).powi(2);
                 if want_grad {
@@ -634,7 +643,8 @@ impl<'p, 'a> Objective<'p, 'a> {
             let mut beyond = 0.0;
             for j in 0..nv {
                 let l = &model.joints[j].limits;
-                let e = (w.q[j] - l.upper).max(0.0) - (l.lower - w.q[j]).max(0.0);
+                let m = st.range_margin.min(0.25 * (l.upper - l.lower).max(0.0));
+                let e = (w.q[j] - (l.upper - m)).max(0.0) - ((l.lower + m) - w.q[j]).max(0.0);
                 if e != 0.0 {
                     beyond += e * e;
                     if want_grad {
