@@ -12,11 +12,10 @@
 // Builds nothing: run `npm run build` first. Usage:
 //   node scripts/bench-playback.mjs [--scenario truck] [--seconds 5] [--port 4192]
 //                                   [--json bench-out/playback.json]
-import { spawn } from 'node:child_process';
 import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
 import { dirname } from 'node:path';
 import { parseArgs } from 'node:util';
-import { chromium } from '@playwright/test';
+import { withPreviewBrowser } from './browser.mjs';
 
 const { values: opt } = parseArgs({
   options: {
@@ -37,20 +36,7 @@ if (!(seconds > 0)) {
   process.exit(2);
 }
 
-// The same flags as playwright.config.ts.
-const chromiumArgs = [
-  '--no-sandbox', '--disable-background-networking', '--disable-component-update', '--disable-sync',
-  '--disable-quic', '--no-first-run', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-];
-const base = `http://127.0.0.1:${opt.port}/`;
-
-const server = spawn(process.execPath, ['node_modules/vite/bin/vite.js', 'preview', '--port', opt.port, '--strictPort', '--bypass-lock'], {
-  stdio: ['ignore', 'ignore', 'inherit'],
-});
-let browser;
-try {
-  await waitFor(base);
-  browser = await chromium.launch({ executablePath: process.env.POISE_CHROMIUM ?? '/usr/bin/chromium', args: chromiumArgs });
+await withPreviewBrowser(opt.port, async (browser, base) => {
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
@@ -141,20 +127,5 @@ try {
   mkdirSync(dirname(opt.json), { recursive: true });
   writeFileSync(opt.json, `${JSON.stringify({ scenario: opt.scenario, userAgent: ua, hardwareConcurrency: hwc, rows }, null, 2)}\n`);
   console.log(`wrote ${opt.json}`);
-} finally {
-  await browser?.close();
-  server.kill();
-}
+});
 
-async function waitFor(url) {
-  for (let i = 0; i < 300; i++) {
-    try {
-      if ((await fetch(url)).ok) return;
-    } catch {
-      // not up yet
-    }
-    if (server.exitCode !== null) throw new Error(`vite preview exited with ${server.exitCode} (port ${opt.port} busy?)`);
-    await new Promise((r) => setTimeout(r, 200));
-  }
-  throw new Error(`${url} did not come up`);
-}

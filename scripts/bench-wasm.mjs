@@ -11,11 +11,10 @@
 // prints their times per output frame beside a native `poise bench` JSON when one is given:
 //   node scripts/bench-wasm.mjs --plan truck,walk --runs 3 [--plan-json bench-out/plans-wasm.json]
 //                               [--plan-native bench-out/plans-native.json]
-import { spawn } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname } from 'node:path';
 import { parseArgs } from 'node:util';
-import { chromium } from '@playwright/test';
+import { withPreviewBrowser } from './browser.mjs';
 
 const { values: opt } = parseArgs({
   options: {
@@ -38,20 +37,7 @@ if (!existsSync('dist/bench.html')) {
   process.exit(2);
 }
 
-// The same flags as playwright.config.ts.
-const chromiumArgs = [
-  '--no-sandbox', '--disable-background-networking', '--disable-component-update', '--disable-sync',
-  '--disable-quic', '--no-first-run', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-];
-const base = `http://127.0.0.1:${opt.port}/`;
-
-const server = spawn(process.execPath, ['node_modules/vite/bin/vite.js', 'preview', '--port', opt.port, '--strictPort', '--bypass-lock'], {
-  stdio: ['ignore', 'ignore', 'inherit'],
-});
-let browser;
-try {
-  await waitFor(base);
-  browser = await chromium.launch({ executablePath: process.env.POISE_CHROMIUM ?? '/usr/bin/chromium', args: chromiumArgs });
+await withPreviewBrowser(opt.port, async (browser, base) => {
   const page = await browser.newPage();
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
@@ -90,23 +76,7 @@ try {
     write(opt.json, k);
     write(opt['collision-json'], c);
   }
-} finally {
-  await browser?.close();
-  server.kill();
-}
-
-async function waitFor(url) {
-  for (let i = 0; i < 300; i++) {
-    try {
-      if ((await fetch(url)).ok) return;
-    } catch {
-      // not up yet
-    }
-    if (server.exitCode !== null) throw new Error(`vite preview exited with ${server.exitCode} (port ${opt.port} busy?)`);
-    await new Promise((r) => setTimeout(r, 200));
-  }
-  throw new Error(`${url} did not come up`);
-}
+});
 
 /** The plans' table; with native `poise bench` records, the native ms/frame of the same scenario and thread count. */
 function printPlans(plans, native) {
