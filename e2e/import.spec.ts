@@ -6,7 +6,7 @@
 import { readFile } from 'node:fs/promises';
 import type { Page } from '@playwright/test';
 import { expect, test } from './fixtures';
-import { openApp } from './helpers';
+import { changedFraction, openApp, settle } from './helpers';
 
 const project = (page: Page) => page.evaluate(() => (window as any).poise.store.project);
 const status = (page: Page) => page.getByRole('status', { name: 'Planner status' });
@@ -66,10 +66,48 @@ test('a rigged glTF character imports standing, with the bones it mapped; undo g
   await expect(report).toContainText(/Bones: \d+ mapped/);
   await expect(rows(page)).toHaveCount(2);
   await expect(page.getByRole('status', { name: 'Static balance' })).toHaveAttribute('data-balanced', 'true');
+  // The file's own mesh is drawn instead of the capsules, posed where they are.
+  await expect.poll(() => page.evaluate(() => (window as any).poise.player.skinned)).toBe(true);
+  const sameBox = async () => {
+    const b = await page.evaluate(() => (window as any).poise.player.skinAndCapsuleBoxes());
+    const [s, c] = [b.skin, b.capsules];
+    for (let k = 0; k < 3; k++) {
+      expect(Math.abs((s[0][k] + s[1][k]) / 2 - (c[0][k] + c[1][k]) / 2), `centre ${k}: ${JSON.stringify(b)}`).toBeLessThan(0.15);
+    }
+    // Height (three.js y): the mesh and its capsules both stand about as tall.
+    expect((s[1][1] - s[0][1]) / (c[1][1] - c[0][1])).toBeGreaterThan(0.8);
+    expect((s[1][1] - s[0][1]) / (c[1][1] - c[0][1])).toBeLessThan(1.25);
+  };
+  await sameBox();
+  // Raise the right hand 40 cm: the mesh's arm goes with it (the capsules are hidden, so the
+  // pixels that change are the mesh's).
+  const view = page.getByRole('img', { name: '3D view of the character and scene' });
+  const box = (await view.boundingBox())!;
+  await page.getByRole('button', { name: 'Drag right hand' }).click();
+  await settle(page);
+  const shot = await page.screenshot();
+  const reply = await page.evaluate(async () => {
+    const e = (window as any).poise.poseEditor;
+    const p = e.handlePosition() as number[];
+    return e.dragTo([p[0], p[1], p[2] + 0.4]);
+  });
+  expect(reply.max_point_error_m).toBeLessThan(0.01);
+  await settle(page);
+  const changed = changedFraction(shot, await page.screenshot(), box);
+  expect(changed).toBeGreaterThan(0.008);
+  await sameBox();
   await page.screenshot({ path: 'test-results/import-gltf.png' });
-  await page.getByRole('button', { name: 'Undo' }).click();
+  // Planned, it follows the motion.
+  await page.getByRole('button', { name: 'Plan', exact: true }).click();
+  await expect(page.getByRole('status', { name: 'Planner status' })).toHaveAttribute('data-notice', 'planned', { timeout: 120_000 });
+  await expect.poll(() => page.evaluate(() => (window as any).poise.player.skinned)).toBe(true);
+  await page.evaluate(() => (window as any).poise.player.clock.seekFrame(10));
+  await sameBox();
+  await page.getByRole('button', { name: 'Undo' }).click(); // the drag
+  await page.getByRole('button', { name: 'Undo' }).click(); // the import
   await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('walk');
   expect(await project(page)).toEqual(before);
+  await expect.poll(() => page.evaluate(() => (window as any).poise.player.skinned)).toBe(false);
 });
 
 test('a scene mesh adds to the current scenario; a malformed file is refused and nothing is lost', async ({ page }) => {

@@ -14,7 +14,8 @@ import { type Ghost, Player } from './player/Player';
 import { Plots } from './plots/Plots';
 import { AutosaveStore, Debouncer } from './state/Autosave';
 import { replaceProject, setScenario, toggleContact } from './state/commands';
-import { sessionKey, sessionSource } from './state/customScenario';
+import { gltfCharacterFile, sessionKey, sessionSource } from './state/customScenario';
+import { SkinnedCharacter } from './player/SkinnedCharacter';
 import { CUSTOM_SCENARIO, isContactActive, type KeyPose, newProject, type Project } from './state/Project';
 import { DEFAULT_SCENARIO, fetchScenarios, type Scenario, SCENARIO_BASE } from './state/scenarios';
 import { Store } from './state/Store';
@@ -312,6 +313,25 @@ function toProjectPoses(poses: SessionKeyPose[]): KeyPose[] {
   }));
 }
 
+/**
+ * For a character built from the user's glTF: that file's own mesh, which the player draws
+ * instead of the capsules (it follows the same motion); otherwise none.
+ */
+function attachSkin(p: Project, i: LoadedScenario) {
+  const file = gltfCharacterFile(p);
+  if (!file || !i.character.skin?.length) {
+    player.setSkin(null);
+    return;
+  }
+  SkinnedCharacter.fromFile(file.bytes, file.name, i.character).then(
+    (s) => { if (loaded?.info === i) player.setSkin(s); else s.dispose(); },
+    (e) => {
+      player.setSkin(null);
+      showNotice(`${file.name}: drawn as capsules, because its mesh cannot follow the motion: ${message(e)}`, 'skin-failed');
+    },
+  );
+}
+
 /** Loads the project's scenario into the worker unless it is loaded or loading; draws its scene when it arrives. */
 function ensureSession(p: Project): Promise<LoadedScenario> {
   const { key: name, url, custom } = sessionSource(p, scenarioUrl);
@@ -319,6 +339,7 @@ function ensureSession(p: Project): Promise<LoadedScenario> {
   if (loading?.name === name) return loading.promise;
   const promise = planner.load(name, url, custom).then((i) => {
     loaded = { name, info: i };
+    attachSkin(p, i);
     viewport.setScene(i.scene.positions, i.scene.indices, i.scene.groundZ);
     viewport.setViewDirection(...(i.viewFrom ?? DEFAULT_VIEW_FROM));
     lastPlan = null;
@@ -577,6 +598,9 @@ window.poise = {
     get tinted() { return player.tinted; },
     get ghosts() { return player.ghostLabels; },
     get plots() { return plots.chartCount; },
+    /** Whether the character is drawn with the user's glTF mesh (see `Player.setSkin`). */
+    get skinned() { return player.skinned; },
+    skinAndCapsuleBoxes() { return player.skinAndCapsuleBoxes(); },
     clock: player.clock,
   },
 };

@@ -10,7 +10,7 @@ use glam::{DAffine3, DMat3, DVec3};
 use serde::{Deserialize, Serialize};
 
 use crate::character::from_bvh::{build_from_bvh, bvh_frame_to_q, BvhOptions};
-use crate::character::from_gltf::{build_from_gltf, GltfOptions};
+use crate::character::from_gltf::{build_from_gltf, GltfJointMapping, GltfOptions};
 use crate::character::rocketbox::{build_rocketbox, pose_to_q, RocketboxOptions};
 use crate::io::bvh::parse_bvh;
 use crate::io::collada::read_collada;
@@ -201,6 +201,9 @@ pub struct LoadedScenario {
     /// How the character was built from its file, in plain lines ("LeftUpLeg -> left_thigh",
     /// the scale applied); empty for the Rocketbox URDF.
     pub character_report: Vec<String>,
+    /// For a glTF character: how each joint of the file's skin (in skin order) follows the
+    /// model, so a viewer can pose the file's own mesh; empty for other character files.
+    pub skin: Vec<GltfJointMapping>,
 }
 
 impl ScenarioSpec {
@@ -445,6 +448,7 @@ pub fn load_scenario(
         String::from_utf8(read(path)?).map_err(|_| Error::new(path, "", "is not UTF-8 text"))
     };
     let mut character_report = Vec::new();
+    let mut skin = Vec::new();
     let (mut model, poses, bvh_reference) = match (&spec.character, &spec.poses) {
         (
             CharacterSpec::RocketboxUrdf { file, body_mass_kg },
@@ -520,6 +524,7 @@ pub fn load_scenario(
             character_report = std::iter::once(format!("scale: {}", ch.scale_rule))
                 .chain(ch.map.report_lines())
                 .collect();
+            skin = ch.joints;
             let poses = standing_poses(&ch.model, *count);
             (ch.model, poses, vec![])
         }
@@ -615,6 +620,7 @@ pub fn load_scenario(
         durations,
         reference_motion,
         character_report,
+        skin,
     })
 }
 

@@ -140,11 +140,27 @@ impl Session {
     }
 
     /// The character: name, nv, joint names, parents, mass, capsules, contact points (JSON,
-    /// `CharacterInfo` of web/src/planner/motion.ts), and `report`: how the character was built
-    /// from its file (bone mapping, scale), plain lines.
+    /// `CharacterInfo` of web/src/planner/motion.ts), `report`: how the character was built
+    /// from its file (bone mapping, scale), plain lines, and for a glTF character `skin`: per
+    /// joint of the file's skin (skin order) the model joint that drives it and its `offset`
+    /// (4 × 4, column-major, model space: bone = world(joint) · offset).
     pub fn character(&self) -> String {
         let mut v = character_value(&self.sc.model);
         v["report"] = serde_json::json!(self.sc.character_report);
+        if !self.sc.skin.is_empty() {
+            v["skin"] = self
+                .sc
+                .skin
+                .iter()
+                .map(|j| {
+                    serde_json::json!({
+                        "name": j.name,
+                        "joint": j.joint,
+                        "offset": glam::DMat4::from(j.offset).to_cols_array(),
+                    })
+                })
+                .collect();
+        }
         v.to_string()
     }
 

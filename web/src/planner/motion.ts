@@ -41,6 +41,20 @@ export interface CharacterInfo {
   mass: number;
   capsules: BodyCapsule[];
   contactPoints: ContactPointInfo[];
+  /**
+   * For a character built from a glTF skin: per joint of the file's skin (skin order) the body
+   * that drives it and its offset (4 × 4, column-major, planner coordinates, metres): the bone's
+   * placement is `world(joint) · offset`. Absent for other characters.
+   */
+  skin?: SkinJoint[];
+}
+
+/** How one joint of a glTF skin follows the planner's character. */
+export interface SkinJoint {
+  name: string;
+  /** Body (joint index) whose world pose drives the bone. */
+  joint: number;
+  offset: number[];
 }
 
 /** Per-frame quality figures, each of length `frames`. */

@@ -1,7 +1,8 @@
 /**
  * The motion player: draws a planned motion's character as capsules in the viewport's `world`
- * group (planner coordinates), its overlays, and up to three ghost motions (phase snapshots) as
- * translucent characters at the same clock time. Plays at display rate; the shown frame is the
+ * group (planner coordinates) — or, for a character made from the user's glTF, that file's own
+ * skinned mesh (`setSkin`) — its overlays, and up to three ghost motions (phase snapshots) as
+ * translucent capsule characters at the same clock time. Plays at display rate; the shown frame is the
  * clock's floor frame (no interpolation).
  */
 import * as THREE from 'three';
@@ -20,6 +21,7 @@ import type { Viewport } from '../viewport/Viewport';
 import { CapsuleCharacter } from './CapsuleCharacter';
 import { checkMotion } from './checkMotion';
 import { PlaybackClock } from './PlaybackClock';
+import type { SkinnedCharacter } from './SkinnedCharacter';
 
 /** A phase snapshot shown as a ghost. */
 export interface Ghost {
@@ -41,6 +43,7 @@ export const DEFAULT_OVERLAYS: Record<OverlayId, boolean> = {
 export class Player {
   readonly clock = new PlaybackClock();
   private main: CapsuleCharacter | null = null;
+  private skin: SkinnedCharacter | null = null;
   private ghosts: { ghost: Ghost; view: CapsuleCharacter }[] = [];
   private motion_: Motion | null = null;
   private character_: CharacterInfo | null = null;
@@ -80,6 +83,7 @@ export class Player {
     this.main = new CapsuleCharacter(character);
     this.viewport.world.add(this.main.object);
     this.penetration.setTarget(this.main);
+    this.applySkin();
     for (const o of this.overlays) o.setMotion(motion, character);
     if (this.viewport.character) this.viewport.character.visible = false; // the glTF figure gives way
     this.focus();
@@ -103,6 +107,40 @@ export class Player {
     this.shownFrame = -1;
     this.clock.setTimes(motion.t);
     this.emit();
+  }
+
+  /**
+   * The user's glTF character (null: none): drawn instead of the capsules for the motions of the
+   * character it was made from; the capsules come back for any other. The player owns it.
+   */
+  setSkin(skin: SkinnedCharacter | null) {
+    if (skin === this.skin) return;
+    if (this.skin) {
+      this.viewport.scene.remove(this.skin.object);
+      this.skin.dispose();
+    }
+    this.skin = skin;
+    if (skin) this.viewport.scene.add(skin.object);
+    this.applySkin();
+  }
+
+  /** Whether the shown character is drawn with the user's glTF mesh. */
+  get skinned(): boolean { return !!this.skin?.object.visible; }
+
+  /** The boxes (scene coordinates, [min, max]) of the drawn skin and of the capsules, hidden or not. */
+  skinAndCapsuleBoxes(): { skin: number[][]; capsules: number[][] } | null {
+    if (!this.skin?.object.visible || !this.main) return null;
+    const corners = (b: THREE.Box3) => [b.min.toArray(), b.max.toArray()];
+    this.viewport.scene.updateMatrixWorld();
+    return { skin: corners(this.skin.box()), capsules: corners(new THREE.Box3().setFromObject(this.main.object)) };
+  }
+
+  private applySkin() {
+    const on = !!(this.skin && this.main && this.character_ && this.skin.fits(this.character_));
+    if (this.skin) this.skin.object.visible = on;
+    if (this.main) this.main.object.visible = !on;
+    this.shownFrame = -1;
+    this.onClock();
   }
 
   /** Shows a plan: its final motion, with the initial and collision-free phases as ghosts. */
@@ -186,6 +224,10 @@ export class Player {
       if (f !== this.shownFrame) {
         this.shownFrame = f;
         this.main.showFrame(m, f);
+        if (this.skin?.object.visible) {
+          this.viewport.world.updateWorldMatrix(true, false);
+          this.skin.showFrame(m, f, this.viewport.world.matrixWorld);
+        }
         for (const o of this.overlays) o.update(f);
         const t = this.clock.time;
         for (const { ghost, view } of this.ghosts) view.showFrame(ghost.motion, floorFrame(ghost.motion.t, t));
@@ -255,12 +297,14 @@ export class Player {
       this.main.dispose();
       this.main = null;
     }
+    if (this.skin) this.skin.object.visible = false;
     this.penetration.setTarget(null);
   }
 
   dispose() {
     this.stopLoop();
     this.clearCharacter();
+    this.setSkin(null);
     for (const o of this.overlays) {
       this.viewport.world.remove(o.object);
       o.dispose();

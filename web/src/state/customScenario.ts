@@ -138,6 +138,15 @@ export function checkImportSize(file: string, bytes: Uint8Array) {
   }
 }
 
+/** The user's glTF file a custom scenario's character is built from (name and bytes), or null. */
+export function gltfCharacterFile(p: Project): { name: string; bytes: Uint8Array } | null {
+  const character = (p.scenario === CUSTOM_SCENARIO ? p.custom?.scenario.character : undefined) as { kind?: string; file?: string } | undefined;
+  if (character?.kind !== 'gltf' || !character.file?.startsWith('user:')) return null;
+  const name = character.file.slice(5);
+  const b64 = p.custom?.files[name];
+  return b64 === undefined ? null : { name, bytes: fromBase64(b64) };
+}
+
 // ---- session keys ---------------------------------------------------------------------------
 /**
  * How a worker loads a project's scenario: its session key, the URL of the scenario file (a

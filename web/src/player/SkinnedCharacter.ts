@@ -1,0 +1,109 @@
+/**
+ * A glTF character's own skinned mesh, posed by a planned motion: the mesh the user imported,
+ * drawn where the planner's capsules would be. The planner built its character from the file's
+ * skin and reports, per skin joint, the body that drives it and a fixed offset
+ * (`CharacterInfo.skin`): the bone's placement in planner coordinates is `world(body) · offset`.
+ *
+ * The meshes keep their vertices and the file's inverse bind matrices, and are bound to bones
+ * that are not in the scene graph: `showFrame` writes each bone's world matrix (the viewport's
+ * planner-to-three.js transform times the bone's planner placement) and three.js skins from those
+ * when it draws. `object` goes into the viewport's scene itself, not its `world` group.
+ */
+import * as THREE from 'three';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import type { CharacterInfo, Motion } from '../planner/motion';
+
+export class SkinnedCharacter {
+  readonly object = new THREE.Group();
+  private readonly bones: THREE.Bone[];
+  private readonly offsets: THREE.Matrix4[];
+  private readonly body = new THREE.Matrix4();
+  private readonly p = new THREE.Vector3();
+  private readonly q = new THREE.Quaternion();
+  private readonly one = new THREE.Vector3(1, 1, 1);
+
+  private constructor(readonly character: CharacterInfo, meshes: THREE.SkinnedMesh[]) {
+    const skin = character.skin ?? [];
+    this.object.name = `skin-${character.name}`;
+    this.offsets = skin.map((j) => new THREE.Matrix4().fromArray(j.offset));
+    this.bones = skin.map((j) => {
+      const b = new THREE.Bone();
+      b.name = j.name;
+      b.matrixAutoUpdate = false;
+      b.matrixWorldAutoUpdate = false;
+      return b;
+    });
+    for (const mesh of meshes) {
+      const skeleton = new THREE.Skeleton(this.bones, mesh.skeleton.boneInverses.map((m) => m.clone()));
+      mesh.removeFromParent();
+      mesh.position.set(0, 0, 0);
+      mesh.quaternion.identity();
+      mesh.scale.set(1, 1, 1);
+      mesh.bindMode = THREE.DetachedBindMode;
+      mesh.bind(skeleton, new THREE.Matrix4());
+      mesh.frustumCulled = false; // its bounds are the bind pose's
+      mesh.castShadow = true;
+      this.object.add(mesh);
+    }
+  }
+
+  /**
+   * Reads a GLB (or self-contained glTF) and keeps the skinned meshes whose skin is the one the
+   * planner built `character` from (same joints, same order). Rejects when there is none.
+   */
+  static async fromFile(bytes: Uint8Array, file: string, character: CharacterInfo): Promise<SkinnedCharacter> {
+    const skin = character.skin;
+    if (!skin?.length) throw new Error(`${file}: the character has no skin to follow`);
+    const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength) as ArrayBuffer;
+    const gltf = await new GLTFLoader().parseAsync(buffer, '');
+    const meshes: THREE.SkinnedMesh[] = [];
+    gltf.scene.traverse((o) => {
+      const m = o as THREE.SkinnedMesh;
+      if (m.isSkinnedMesh && m.skeleton.bones.length === skin.length
+        && m.skeleton.bones.every((b, i) => b.name === THREE.PropertyBinding.sanitizeNodeName(skin[i].name))) meshes.push(m);
+    });
+    if (meshes.length === 0) throw new Error(`${file}: no skinned mesh uses the skin of ${skin.length} joints the character was built from`);
+    return new SkinnedCharacter(character, meshes);
+  }
+
+  /** Whether this skin belongs to `c` (the character of a motion being shown). */
+  fits(c: CharacterInfo): boolean {
+    return c.name === this.character.name && c.nv === this.character.nv && c.skin?.length === this.bones.length;
+  }
+
+  /** Poses the bones for frame `f` of `m`; `world` maps planner coordinates into the scene. */
+  showFrame(m: Motion, f: number, world: THREE.Matrix4) {
+    const nv = this.character.nv;
+    this.character.skin?.forEach((j, i) => {
+      const o = (f * nv + j.joint) * 7;
+      const bp = m.bodyPoses;
+      this.p.set(bp[o], bp[o + 1], bp[o + 2]);
+      this.q.set(bp[o + 3], bp[o + 4], bp[o + 5], bp[o + 6]);
+      this.body.compose(this.p, this.q, this.one);
+      this.bones[i].matrixWorld.multiplyMatrices(world, this.body).multiply(this.offsets[i]);
+    });
+  }
+
+  /** The box (scene coordinates) of the posed, skinned vertices. */
+  box(): THREE.Box3 {
+    const box = new THREE.Box3();
+    this.object.traverse((o) => {
+      const m = o as THREE.SkinnedMesh;
+      if (!m.isSkinnedMesh) return;
+      m.skeleton.update();
+      m.computeBoundingBox(); // skins every vertex with the current bones
+      if (m.boundingBox) box.union(m.boundingBox);
+    });
+    return box;
+  }
+
+  /** Frees the meshes' GPU buffers and materials. */
+  dispose() {
+    this.object.traverse((o) => {
+      const m = o as THREE.Mesh;
+      if (!m.isMesh) return;
+      m.geometry.dispose();
+      for (const mat of Array.isArray(m.material) ? m.material : [m.material]) mat.dispose();
+    });
+  }
+}
