@@ -110,6 +110,17 @@ test('a rigged glTF character imports standing, with the bones it mapped; undo g
   await expect.poll(() => page.evaluate(() => (window as any).poise.player.skinned)).toBe(false);
 });
 
+test('a glTF character whose parts hang rigidly from its bones is drawn as capsules, with a notice saying why', async ({ page }) => {
+  await openApp(page);
+  await importFile(page, { name: 'RobotExpressive.glb', mimeType: 'model/gltf-binary', buffer: await readFile('public/characters/RobotExpressive.glb') });
+  const status = page.getByRole('status', { name: 'Planner status' });
+  await expect(status).toHaveAttribute('data-notice', 'skin-failed', { timeout: 30_000 });
+  await expect(status).toContainText(/RobotExpressive\.glb: 15 of its meshes .* hang rigidly from bones/);
+  await expect(status).toContainText('drawn as its capsules');
+  expect(await page.evaluate(() => (window as any).poise.player.skinned)).toBe(false);
+  await expect(rows(page)).toHaveCount(2); // the import itself stands
+});
+
 test('a scene mesh adds to the current scenario; a malformed file is refused and nothing is lost', async ({ page }) => {
   await openApp(page);
   const triangles = await page.evaluate(() => (window as any).poise.sceneTriangles);

@@ -327,7 +327,7 @@ function attachSkin(p: Project, i: LoadedScenario) {
     (s) => { if (loaded?.info === i) player.setSkin(s); else s.dispose(); },
     (e) => {
       player.setSkin(null);
-      showNotice(`${file.name}: drawn as capsules, because its mesh cannot follow the motion: ${message(e)}`, 'skin-failed');
+      showNotice(`${message(e)}; the character is drawn as its capsules`, 'skin-failed');
     },
   );
 }

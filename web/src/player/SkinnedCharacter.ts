@@ -56,13 +56,32 @@ export class SkinnedCharacter {
     if (!skin?.length) throw new Error(`${file}: the character has no skin to follow`);
     const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength) as ArrayBuffer;
     const gltf = await new GLTFLoader().parseAsync(buffer, '');
+    // three.js names a bone after its node, sanitised, with "_1"… when another object took the
+    // name first (RobotExpressive's hand meshes are named as its hand bones).
+    const same = (bone: string, joint: string) => {
+      const j = THREE.PropertyBinding.sanitizeNodeName(joint);
+      return bone === j || bone.replace(/_\d+$/, '') === j;
+    };
     const meshes: THREE.SkinnedMesh[] = [];
     gltf.scene.traverse((o) => {
       const m = o as THREE.SkinnedMesh;
       if (m.isSkinnedMesh && m.skeleton.bones.length === skin.length
-        && m.skeleton.bones.every((b, i) => b.name === THREE.PropertyBinding.sanitizeNodeName(skin[i].name))) meshes.push(m);
+        && m.skeleton.bones.every((b, i) => same(b.name, skin[i].name))) meshes.push(m);
     });
     if (meshes.length === 0) throw new Error(`${file}: no skinned mesh uses the skin of ${skin.length} joints the character was built from`);
+    // Parts that hang rigidly from a bone (RobotExpressive's body) are not skinned: posing only
+    // the skinned meshes would draw a body without them.
+    const rigid: string[] = [];
+    gltf.scene.traverse((o) => {
+      const m = o as THREE.Mesh;
+      if (!m.isMesh || (m as THREE.SkinnedMesh).isSkinnedMesh) return;
+      let a = m.parent;
+      while (a && !(a as THREE.Bone).isBone) a = a.parent;
+      if (a) rigid.push(m.name || '(unnamed)');
+    });
+    if (rigid.length > 0) {
+      throw new Error(`${file}: ${rigid.length} of its meshes (${rigid.slice(0, 3).join(', ')}${rigid.length > 3 ? ', …' : ''}) hang rigidly from bones instead of being skinned, which Poise does not pose`);
+    }
     return new SkinnedCharacter(character, meshes);
   }
 
