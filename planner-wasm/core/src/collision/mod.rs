@@ -37,6 +37,17 @@ impl WorldCapsule {
         WorldCapsule { a, b, radius }
     }
 
+    /// A body capsule of a model where the forward kinematics in `data` puts it (its joint's
+    /// world placement `data.omi`).
+    pub fn of_body(capsule: &crate::model::Capsule, data: &crate::data::Data) -> Self {
+        let pose = &data.omi[capsule.joint];
+        WorldCapsule {
+            a: pose.transform_point3(capsule.a),
+            b: pose.transform_point3(capsule.b),
+            radius: capsule.radius,
+        }
+    }
+
     /// The same capsule moved by `d` (m).
     pub fn translated(&self, d: DVec3) -> Self {
         WorldCapsule {

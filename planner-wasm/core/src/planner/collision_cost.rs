@@ -69,14 +69,12 @@ impl CollisionCost<'_> {
     ) -> CollisionReport {
         let model = self.model;
         ws.capsules.clear();
-        ws.capsules.extend(model.capsules.iter().map(|c| {
-            let pose = &data.omi[c.joint];
-            WorldCapsule::new(
-                pose.transform_point3(c.a),
-                pose.transform_point3(c.b),
-                c.radius,
-            )
-        }));
+        ws.capsules.extend(
+            model
+                .capsules
+                .iter()
+                .map(|c| WorldCapsule::of_body(c, data)),
+        );
         let mut report = CollisionReport::default();
         for (i, cap) in ws.capsules.iter().enumerate() {
             if skip_scene.get(i).copied().unwrap_or(false) {

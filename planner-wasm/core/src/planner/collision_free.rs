@@ -195,14 +195,7 @@ fn pairs_apart_at_key_poses(
         let capsules: Vec<WorldCapsule> = model
             .capsules
             .iter()
-            .map(|c| {
-                let pose = &data.omi[c.joint];
-                WorldCapsule::new(
-                    pose.transform_point3(c.a),
-                    pose.transform_point3(c.b),
-                    c.radius,
-                )
-            })
+            .map(|c| WorldCapsule::of_body(c, &data))
             .collect();
         self_collisions(pairs, &capsules, 0.0, &mut contacts);
         touching.extend(

@@ -267,12 +267,7 @@ fn evaluate(
             if pen.skip.get(i).copied().unwrap_or(false) {
                 continue;
             }
-            let pose = &data.omi[c.joint];
-            let cap = WorldCapsule::new(
-                pose.transform_point3(c.a),
-                pose.transform_point3(c.b),
-                c.radius,
-            );
+            let cap = WorldCapsule::of_body(c, data);
             ws.query
                 .contacts(pen.scene, &cap, pen.margin.max(0.0), &mut ws.contacts);
             for sc in &ws.contacts {

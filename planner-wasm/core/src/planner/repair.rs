@@ -349,15 +349,7 @@ fn penetration(
         .iter()
         .enumerate()
         .filter(|(i, _)| !skip[*i])
-        .map(|(_, c)| {
-            let pose = &data.omi[c.joint];
-            let cap = WorldCapsule::new(
-                pose.transform_point3(c.a),
-                pose.transform_point3(c.b),
-                c.radius,
-            );
-            query.depth(scene, &cap)
-        })
+        .map(|(_, c)| query.depth(scene, &WorldCapsule::of_body(c, data)))
         .fold(0.0, f64::max)
 }
 
