@@ -200,6 +200,12 @@ fn self_collisions_find_every_pair_the_closed_form_finds() {
     assert!(kept > 0, "some pairs must touch");
 }
 
+/// One of the paper's COLLADA scenes (a test fixture) placed as the pose files need it.
+fn itomp_scene(text: &str, name: &str) -> Scene {
+    let c = read_collada(text, name, &ReadLimits::default()).unwrap();
+    Scene::from_parts(&c.parts, &itomp_scene_transform(name).unwrap()).unwrap()
+}
+
 /// The query reports every piece of the real truck scene within the margin of a capsule, as
 /// parry's own segment–shape distance judges it: the slab rejection in front of GJK must never
 /// drop a near piece. Random limb-sized capsules across the scene's bounds.
@@ -209,13 +215,10 @@ fn scene_contacts_include_every_piece_within_the_margin() {
     use parry3d_f64::query::distance;
     use parry3d_f64::shape::Segment;
     use poise_core::scene::PieceShape;
-    let c = read_collada(
+    let s = itomp_scene(
         include_str!("fixtures/itomp/truck_simple.dae"),
         "truck_simple",
-        &ReadLimits::default(),
-    )
-    .unwrap();
-    let s = Scene::from_parts(&c.parts, &itomp_scene_transform("truck_simple").unwrap()).unwrap();
+    );
     let mut rng = Rng(11);
     let mut q = CapsuleSceneQuery::new();
     let mut out = Vec::new();
@@ -346,13 +349,7 @@ fn depth_gradient_matches_finite_differences() {
 
 #[test]
 fn depth_gradient_on_the_real_dodge_scene() {
-    let c = read_collada(
-        include_str!("fixtures/itomp/dodge.dae"),
-        "dodge",
-        &ReadLimits::default(),
-    )
-    .unwrap();
-    let s = Scene::from_parts(&c.parts, &itomp_scene_transform("dodge").unwrap()).unwrap();
+    let s = itomp_scene(include_str!("fixtures/itomp/dodge.dae"), "dodge");
     let mut rng = Rng(42);
     // A forearm-sized capsule in the overhead block (x 1.17–1.65, z 0.96–2.87), one in the low
     // wall (x 2.59–2.72, z < 0.73), and a foot 2 cm into the tilted ground at x = 0.
