@@ -144,6 +144,7 @@ async function loadScenario(wasm: WasmModule, name: string, url: string, custom?
     return fromBase64(b64);
   }));
   const s = new wasm.Session(json, file, paths, blobs);
+  scheduleWarmUp(wasm, json, file, paths, blobs);
   session?.s.free();
   const character = JSON.parse(s.character()) as CharacterInfo & { report?: string[] };
   const report = character.report ?? [];
@@ -196,7 +197,59 @@ function postProgress(id: number, p: PollState, started: number) {
 
 const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
 
+/**
+ * V8 runs a wasm function on its baseline compiler until it has run long enough to be optimised,
+ * and a function entered once per plan (a phase's loop) stays on that code for the whole plan, so
+ * a page's first plan ran up to a third slower than the next (truck 10.9 against 8.0 ms/frame).
+ * A second after the first scenario loads, a plan of it with three iterations per phase, in a
+ * session of its own whose result is dropped, gets those functions optimised before the user's
+ * first plan. Threaded build only (the single-threaded one would hold the worker while it runs);
+ * a plan request cancels it and waits for it first.
+ */
+const WARM_UP_PARAMS = JSON.stringify({ full_dof: { max_iterations: 3 }, collision_free: { max_iterations: 3, restarts: 1 } });
+const WARM_UP_DELAY_MS = 1000;
+/** A warm-up gives up after this long (a module that broke meanwhile never says "done"). */
+const WARM_UP_LIMIT_MS = 10_000;
+let warmUp: { s: WasmSession; done: Promise<void> } | null = null;
+let warmUpScheduled = false;
+
+function scheduleWarmUp(wasm: WasmModule, json: string, file: string, paths: string[], blobs: Uint8Array[]) {
+  if (warmUpScheduled || !wasm.hasThreads()) return;
+  warmUpScheduled = true;
+  setTimeout(() => {
+    if (planning !== null) return;
+    let s: WasmSession;
+    try {
+      s = new wasm.Session(json, file, paths, blobs);
+      s.start(WARM_UP_PARAMS);
+    } catch {
+      return; // the real session reports what is wrong with the scenario
+    }
+    const done = (async () => {
+      const started = performance.now();
+      try {
+        while (!(JSON.parse(s.poll()) as { done: boolean }).done) {
+          if (performance.now() - started > WARM_UP_LIMIT_MS) return;
+          await sleep(20);
+        }
+        s.finish();
+      } catch {
+        // a warm-up's result and errors are not used
+      } finally {
+        s.free();
+        warmUp = null;
+      }
+    })();
+    warmUp = { s, done };
+  }, WARM_UP_DELAY_MS);
+}
+
 async function plan(id: number, name: string, project: Project, params?: Record<string, unknown>): Promise<PlanResult> {
+  if (planning !== null) throw new Error('a plan is already running');
+  if (warmUp) {
+    warmUp.s.cancel();
+    await warmUp.done;
+  }
   if (planning !== null) throw new Error('a plan is already running');
   const { s, character } = requireSession(name);
   s.setKeyPoses(JSON.stringify(project.keyPoses.map(toSession)));
