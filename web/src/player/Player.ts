@@ -140,7 +140,9 @@ export class Player {
     if (this.skin) this.skin.object.visible = on;
     if (this.main) this.main.object.visible = !on;
     this.shownFrame = -1;
-    this.onClock();
+    // Redraw now when the clock already runs on this motion (a skin that arrived after it);
+    // `load` sets the clock's times next, which redraws anyway.
+    if (this.motion_ && this.clock.frames === this.motion_.frames) this.onClock();
   }
 
   /** Shows a plan: its final motion, with the initial and collision-free phases as ghosts. */
