@@ -90,7 +90,7 @@ async function run(req: BenchRequest): Promise<BenchResult> {
     isolated: self.crossOriginIsolated === true,
     userAgent: navigator.userAgent,
   };
-  if (req.plans.length > 0) {
+  if (req.kind === 'plans') {
     const plans: PlanRecord[] = [];
     for (const name of req.plans) {
       for (let k = 0; k < req.runs; k++) plans.push(await planOnce(wasm, req.scenarioBase, name, k));

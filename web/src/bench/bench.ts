@@ -30,12 +30,8 @@ async function runBench(): Promise<BenchResult> {
   const plans = (params.get('plan') ?? '').split(',').filter((n) => /^[a-z0-9_-]+$/.test(n));
   if (plans.length > 0) {
     return inWorker({
+      kind: 'plans',
       build: params.get('build') === 'single' ? 'single' : 'auto',
-      iterations: 0,
-      collisionIterations: 0,
-      urdf: '',
-      bvh: '',
-      scenes: [],
       plans,
       runs: positiveInt(params.get('runs'), 1),
       scenarioBase: new URL('./scenarios/', location.href).href,
@@ -47,15 +43,13 @@ async function runBench(): Promise<BenchResult> {
     ...SCENES.map((s) => text(`./scenes/${s}.dae`)),
   ]);
   const req: BenchRequest = {
+    kind: 'kernels',
     build: params.get('build') === 'single' ? 'single' : 'auto',
     iterations: positiveInt(params.get('iterations'), 20_000),
     collisionIterations: positiveInt(params.get('collision'), 100_000),
     urdf,
     bvh,
     scenes: SCENES.map((name, i) => ({ name, text: sceneTexts[i] })),
-    plans: [],
-    runs: 0,
-    scenarioBase: '',
   };
   return inWorker(req);
 }

@@ -49,25 +49,28 @@ export interface PlanRecord {
   target: string;
 }
 
-/** What the page asks for: the fixture texts and the iteration counts, or the plans to time. */
-export interface BenchRequest {
+/** What the page asks for: the kernels and queries on the fixture texts, or whole plans. */
+export type BenchRequest = {
   /** 'auto' takes the threaded build when cross-origin isolated, as the app does. */
   build: 'auto' | 'single';
-  /**
-   * Scenarios to plan (`public/scenarios/<name>.json`, fetched from `scenarioBase`); when not
-   * empty only the plans are timed, not the kernels.
-   */
-  plans: string[];
-  /** Plans of each scenario. */
-  runs: number;
-  /** Absolute URL of the scenarios' folder. */
-  scenarioBase: string;
-  iterations: number;
-  collisionIterations: number;
-  urdf: string;
-  bvh: string;
-  scenes: { name: string; text: string }[];
-}
+} & (
+  | {
+    kind: 'kernels';
+    iterations: number;
+    collisionIterations: number;
+    urdf: string;
+    bvh: string;
+    scenes: { name: string; text: string }[];
+  }
+  | {
+    kind: 'plans';
+    /** Scenarios to plan (`<name>.json` in `scenarioBase`, an absolute URL of their folder). */
+    plans: string[];
+    /** Plans of each scenario. */
+    runs: number;
+    scenarioBase: string;
+  }
+);
 
 /** The result `window.poiseBench` resolves to. */
 export interface BenchResult {

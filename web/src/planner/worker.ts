@@ -249,8 +249,9 @@ async function plan(id: number, name: string, project: Project, params?: Record<
   if (warmUp) {
     warmUp.s.cancel();
     await warmUp.done;
+    // Another plan request may have started while this one waited.
+    if (planning !== null) throw new Error('a plan is already running');
   }
-  if (planning !== null) throw new Error('a plan is already running');
   const { s, character } = requireSession(name);
   s.setKeyPoses(JSON.stringify(project.keyPoses.map(toSession)));
   planning = id;
