@@ -154,6 +154,16 @@ impl Limb {
         Limb::LeftHand,
         Limb::RightHand,
     ];
+
+    /// The limb in plain words, for messages ("left foot").
+    pub fn label(self) -> &'static str {
+        match self {
+            Limb::LeftFoot => "left foot",
+            Limb::RightFoot => "right foot",
+            Limb::LeftHand => "left hand",
+            Limb::RightHand => "right hand",
+        }
+    }
 }
 
 /// A body part that can touch the environment through a planar patch of contact points

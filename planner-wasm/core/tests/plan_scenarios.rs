@@ -101,11 +101,83 @@ fn pushing_a_box_keeps_both_hands_on_it_and_the_hands_push() {
     assert_eq!(hands.len(), 8);
     let mut most = 0.0f64;
     for fc in &out.final_.contacts {
-        assert!(hands.iter().all(|&i| fc.active[i]), "a hand left the box");
+        assert!(
+            hands.iter().all(|&i| fc.active[i]),
+            "a hand left the box: {:?}",
+            out.diagnostics
+        );
         assert!(hands.iter().all(|&i| (fc.normals[i].y - 1.0).abs() < 1e-6));
         most = most.max(hands.iter().map(|&i| fc.forces[i].y).sum::<f64>());
     }
     assert!(most > 50.0, "the hands never push: at most {most} N");
+}
+
+/// Crawl's key poses 19 and 20 keep the right hand on one spot of the floor with the wrist
+/// turned by about π between them: no motion keeps the hand there, and the plan used to sweep it
+/// 25 cm across the floor. Now the hand lets go and takes the hold again (a regrasp, reported),
+/// carried by the other limbs. And every key pose sits on its holds (repair left some 1-3 cm
+/// off, and the hold consolidation now moves the whole body where the limb alone cannot reach).
+#[test]
+fn crawling_regrasps_a_hold_no_motion_can_keep_instead_of_sliding_on_it() {
+    use poise_core::data::Data;
+    use poise_core::model::Limb;
+    let sc = load("crawl");
+    let out = plan(&sc, &sc.spec.params).output;
+    let model = &sc.model;
+
+    let mut data = Data::new(model);
+    for (i, pose) in out.key_poses.iter().enumerate() {
+        poise_core::algorithm::forward_kinematics(model, &mut data, &pose.q);
+        for c in &pose.contacts {
+            let ee = &model.end_effectors[c.effector];
+            let frame = &model.frames[ee.frame];
+            for (cp, target) in ee.contact_points.iter().zip(&c.points) {
+                let x =
+                    data.omi[frame.joint].transform_point3(frame.placement.transform_point3(*cp));
+                assert!(
+                    x.distance(*target) < 2e-3,
+                    "pose {i} {:?}: {:.1} mm off its hold",
+                    c.limb,
+                    1e3 * x.distance(*target)
+                );
+            }
+        }
+    }
+
+    let r = out
+        .regrasps
+        .iter()
+        .find(|r| r.segment == 19)
+        .unwrap_or_else(|| panic!("no regrasp in segment 19: {:?}", out.regrasps));
+    assert_eq!(r.limb, Limb::RightHand);
+    assert!(r.joint_gap_rad > 2.0, "{r:?}");
+    assert!(
+        out.diagnostics
+            .iter()
+            .any(|d| d.contains("segment 19") && d.contains("right hand lets go")),
+        "{:?}",
+        out.diagnostics
+    );
+    let m = out.inserted_per_segment;
+    let key_times = &out.final_.trajectory.times;
+    let (t0, t1) = (key_times[19 * (m + 1)], key_times[20 * (m + 1)]);
+    let hand: Vec<usize> = (0..out.points.len())
+        .filter(|&p| model.end_effectors[out.points[p].effector].limb == Limb::RightHand)
+        .collect();
+    let mut frames = 0;
+    for (f, &t) in out.times.iter().enumerate() {
+        if t <= t0 || t >= t1 {
+            continue;
+        }
+        frames += 1;
+        let slip = out.final_.per_frame.contact_slip_m[f];
+        assert!(slip < 0.02, "frame {f}: held contacts slide {slip} m");
+        let fc = &out.final_.contacts[f];
+        assert!(hand
+            .iter()
+            .all(|&p| !fc.active[p] && fc.forces[p] == glam::DVec3::ZERO));
+    }
+    assert!(frames > 10, "{frames} frames inside the segment");
 }
 
 #[test]

@@ -82,6 +82,35 @@ impl WarmStart {
     }
 }
 
+/// A hold the key poses keep from one pose to the next on configurations of the limb that no
+/// motion keeping it on the hold joins (the wrist turned by about π, the elbow bent the other
+/// way), so the limb lets go and places itself again during the segment.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Regrasp {
+    /// Segment (key poses `segment` → `segment + 1`).
+    pub segment: usize,
+    /// Index into `Model::end_effectors`.
+    #[serde(skip)]
+    pub effector: usize,
+    pub limb: Limb,
+    /// Largest change of the limb's own joints between the two key poses (rad).
+    pub joint_gap_rad: f64,
+}
+
+impl Regrasp {
+    /// The plain-language note for `PlanOutput::diagnostics`.
+    fn describe(&self) -> String {
+        format!(
+            "segment {} (key poses {} to {}): the {} lets go of its hold and takes it again, because the two poses hold it with joints up to {:.1} rad apart and no motion that stays on the hold joins them; give both poses the same arm or leg configuration to keep it held",
+            self.segment,
+            self.segment,
+            self.segment + 1,
+            self.limb.label(),
+            self.joint_gap_rad
+        )
+    }
+}
+
 /// Milliseconds per phase (wall clock of the injected clock).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Timings {
@@ -138,6 +167,10 @@ pub struct PlanOutput {
     /// (pose, limb, largest change of the limb's own joints from the previous pose before and
     /// after, rad).
     pub realigned_holds: Vec<(usize, Limb, f64, f64)>,
+    /// Holds released for a regrasp: the limb leaves its hold and comes back to it within the
+    /// segment, because the two key poses hold it on arm (or leg) configurations that no motion
+    /// keeping it on the hold joins.
+    pub regrasps: Vec<Regrasp>,
     /// Plain-language findings about the problem (segments nothing holds, unmet contacts).
     pub diagnostics: Vec<String>,
     /// Segments phase 3 optimised (all of them, unless a warm start kept some).
@@ -194,7 +227,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         }
     }
     let params = input.params;
-    let (consolidated, snapped, realigned) = consolidate_holds(model, input.poses, params);
+    let (consolidated, snapped, realigned, stuck) = consolidate_holds(model, input.poses, params);
     let input = &PlanInput {
         poses: &consolidated,
         ..*input
@@ -205,7 +238,12 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         .clamp(1, 64);
 
     // Phase 1.
-    let schedule = ContactSchedule::new(model, input.poses, &params.grip_limbs);
+    let candidates: Vec<(usize, usize)> = stuck.iter().map(|r| (r.segment, r.effector)).collect();
+    let schedule = ContactSchedule::new(model, input.poses, &params.grip_limbs, &candidates);
+    let regrasps: Vec<Regrasp> = stuck
+        .into_iter()
+        .filter(|r| schedule.released.contains(&(r.segment, r.effector)))
+        .collect();
     let poses: Vec<f64> = input
         .poses
         .iter()
@@ -345,6 +383,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     if diagnostics.is_empty() {
         diagnostics.extend(unbalanced(&final_snap, &times, model.total_mass()));
     }
+    diagnostics.extend(regrasps.iter().map(Regrasp::describe));
     Ok(PlanOutput {
         samples,
         points: schedule.points.clone(),
@@ -372,6 +411,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         diagnostics,
         snapped_holds: snapped,
         realigned_holds: realigned,
+        regrasps,
         times,
         reoptimised_segments: (0..n - 1).filter(|&s| !kept[s]).collect(),
         key_poses: input.poses.to_vec(),
@@ -485,9 +525,13 @@ const BRANCH_GAIN: f64 = 0.7;
 /// placements less than `HOLD_SNAP_DISTANCE` apart, pose j+1 takes pose j's targets, and inverse
 /// kinematics on that limb's own chain moves the pose onto them.
 ///
+/// Where the limb's own chain cannot reach the snapped targets, the whole body moves, every
+/// contact of the pose a goal.
+///
 /// Then every limb held from pose j to j+1 is kept on pose j's branch (`realign_held_limb`).
-/// Returns the poses, the snapped holds (pose, limb, distance moved in m) and the realigned limbs
-/// (pose, limb, largest joint change from the previous pose before and after, rad).
+/// Returns the poses, the snapped holds (pose, limb, distance moved in m), the realigned limbs
+/// (pose, limb, largest joint change from the previous pose before and after, rad) and the holds
+/// no branch joins, candidates for a regrasp (see `ContactSchedule::new`).
 #[allow(clippy::type_complexity)]
 fn consolidate_holds(
     model: &Model,
@@ -497,12 +541,13 @@ fn consolidate_holds(
     Vec<RepairedPose>,
     Vec<(usize, Limb, f64)>,
     Vec<(usize, Limb, f64, f64)>,
+    Vec<Regrasp>,
 ) {
     use crate::planner::ik::{solve_ik, IkProblem};
     let centre =
         |pts: &[glam::DVec3]| pts.iter().copied().sum::<glam::DVec3>() / pts.len().max(1) as f64;
     let mut out = poses.to_vec();
-    let (mut snapped, mut realigned) = (vec![], vec![]);
+    let (mut snapped, mut realigned, mut stuck) = (vec![], vec![], vec![]);
     for j in 1..out.len() {
         let mut goals = vec![];
         let mut free = vec![false; model.nv()];
@@ -540,8 +585,37 @@ fn consolidate_holds(
             problem.regularization = PROJECTION_REGULARIZATION;
             problem.points = goals;
             problem.free = free;
-            if let Ok(r) = solve_ik(&problem, &out[j].q, &params.repair.ik) {
-                out[j].q = r.q;
+            let limb_only = solve_ik(&problem, &out[j].q, &params.repair.ik).ok();
+            let reached = |r: &crate::planner::ik::IkResult| {
+                r.max_point_error <= params.repair.contact_tolerance
+            };
+            match limb_only {
+                Some(r) if reached(&r) => out[j].q = r.q,
+                limb_only => {
+                    // The snapped limb cannot reach the hold on its own (crawl's pose 6: the
+                    // left foot stays 3 cm off): the whole body moves, every contact a goal.
+                    problem.points = out[j]
+                        .contacts
+                        .iter()
+                        .flat_map(|c| {
+                            crate::planner::repair::patch_goals(
+                                model,
+                                c.effector,
+                                &c.points,
+                                params.repair.contact_weight,
+                            )
+                        })
+                        .collect();
+                    problem.free = vec![true; model.nv()];
+                    let whole = solve_ik(&problem, &out[j].q, &params.repair.ik).ok();
+                    let better = match (&whole, &limb_only) {
+                        (Some(w), Some(l)) => w.max_point_error < l.max_point_error,
+                        (w, _) => w.is_some(),
+                    };
+                    if let Some(r) = if better { whole } else { limb_only } {
+                        out[j].q = r.q;
+                    }
+                }
             }
         }
         for c in 0..out[j].contacts.len() {
@@ -553,23 +627,46 @@ fn consolidate_holds(
             if !held {
                 continue;
             }
-            if let Some((q, before, after)) =
-                realign_held_limb(model, &out[j - 1].q, &out[j], cur, params)
-            {
-                realigned.push((j, cur.limb, before, after));
-                out[j].q = q;
+            match realign_held_limb(model, &out[j - 1].q, &out[j], cur, params) {
+                Realign::SameBranch => {}
+                Realign::Realigned { q, before, after } => {
+                    realigned.push((j, cur.limb, before, after));
+                    out[j].q = q;
+                }
+                Realign::Stuck { gap } => stuck.push(Regrasp {
+                    segment: j - 1,
+                    effector: cur.effector,
+                    limb: cur.limb,
+                    joint_gap_rad: gap,
+                }),
             }
         }
     }
-    (out, snapped, realigned)
+    (out, snapped, realigned, stuck)
+}
+
+/// What `realign_held_limb` found.
+enum Realign {
+    /// The limb's own joints are within `BRANCH_GAP` of the previous pose's, or the previous
+    /// pose's branch reaches the hold no nearer.
+    SameBranch,
+    /// Solved again on the previous pose's branch: the new configuration, and the largest joint
+    /// change from the previous pose before and after (rad).
+    Realigned {
+        q: Vec<f64>,
+        before: f64,
+        after: f64,
+    },
+    /// No solution on the previous branch reaches the hold: no motion that keeps the limb on its
+    /// hold joins the two poses (its largest joint change, rad).
+    Stuck { gap: f64 },
 }
 
 /// A limb held from the previous key pose (configuration `prev`) to `pose`, whose own joints jump
 /// by more than `BRANCH_GAP`: the same placement of a hand can have wrist angles far apart
 /// (RB-PRM's wrists are `continuous`, and Euler angles have two solutions), and joint-space
 /// interpolation between the two swings the hand off its hold. Solves the limb again from
-/// `prev`'s values of its own joints; returns the new configuration and the largest joint change
-/// from `prev` before and after (rad) when the solution is on the hold and nearer by
+/// `prev`'s values of its own joints, and takes the solution when it is on the hold and nearer by
 /// `BRANCH_GAIN`.
 fn realign_held_limb(
     model: &Model,
@@ -577,7 +674,7 @@ fn realign_held_limb(
     pose: &RepairedPose,
     contact: &crate::planner::problem::ContactTarget,
     params: &PlanParams,
-) -> Option<(Vec<f64>, f64, f64)> {
+) -> Realign {
     use crate::planner::ik::{solve_ik, IkProblem};
     let chain: Vec<usize> = model.own_chain(contact.effector).collect();
     let gap = |q: &[f64]| {
@@ -588,7 +685,7 @@ fn realign_held_limb(
     };
     let before = gap(&pose.q);
     if before <= BRANCH_GAP {
-        return None;
+        return Realign::SameBranch;
     }
     let mut seed = pose.q.clone();
     for &k in &chain {
@@ -607,10 +704,23 @@ fn realign_held_limb(
     for &k in &chain {
         problem.free[k] = true;
     }
-    let r = solve_ik(&problem, &seed, &params.repair.ik).ok()?;
-    let after = gap(&r.q);
-    (r.max_point_error <= PROJECTION_TOLERANCE && after < BRANCH_GAIN * before)
-        .then_some((r.q, before, after))
+    match solve_ik(&problem, &seed, &params.repair.ik) {
+        Ok(r) if r.max_point_error <= PROJECTION_TOLERANCE => {
+            let after = gap(&r.q);
+            if after < BRANCH_GAIN * before {
+                Realign::Realigned {
+                    before,
+                    after,
+                    q: r.q,
+                }
+            } else {
+                // The previous branch reaches the hold about as far from `prev`: the limb
+                // reaches differently because the body moved (push's right arm), no flip.
+                Realign::SameBranch
+            }
+        }
+        _ => Realign::Stuck { gap: before },
+    }
 }
 
 /// Findings a user should read before trusting the plan: segments where no contact is held
@@ -697,7 +807,9 @@ mod tests {
             q,
             contacts: vec![contact.clone()],
         });
-        let (out, snapped, realigned) = consolidate_holds(&model, &poses, &PlanParams::default());
+        let (out, snapped, realigned, stuck) =
+            consolidate_holds(&model, &poses, &PlanParams::default());
+        assert!(stuck.is_empty(), "{stuck:?}");
         assert!(snapped.is_empty(), "the hold is the same: {snapped:?}");
         assert_eq!(realigned.len(), 1, "{realigned:?}");
         let (pose, limb, before, after) = realigned[0];

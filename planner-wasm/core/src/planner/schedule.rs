@@ -9,6 +9,11 @@
 //! collision terms in every interval where the limb is held, and in the first and last interval
 //! of a segment in which it lifts off or touches down (its sole is on the surface at the key
 //! pose, and the capsule rounds the sole).
+//!
+//! A hold the key poses keep on limb configurations no motion on the hold joins (a *regrasp*,
+//! see `plan::Regrasp`) is released: the limb is free in that segment, and touches down at its
+//! end where it was. It is released only while at least `MIN_HOLDS_LEFT` other limbs stay
+//! held in the segment, so that a regrasp never leaves the body unsupported.
 
 use glam::DVec3;
 
@@ -19,6 +24,9 @@ use crate::planner::problem::RepairedPose;
 
 /// Two targets of a limb at consecutive poses closer than this (m) are the same hold.
 pub const HOLD_TOLERANCE: f64 = 0.02;
+
+/// Holds are released for regrasps in a segment only if this many other limbs stay held there.
+pub const MIN_HOLDS_LEFT: usize = 2;
 
 /// The schedule of a plan.
 #[derive(Clone, Debug)]
@@ -33,11 +41,19 @@ pub struct ContactSchedule {
     /// first and last interval (which also skip the capsules of limbs touching down or lifting off).
     pub segment_skip: Vec<Vec<bool>>,
     pub segment_skip_ends: Vec<Vec<bool>>,
+    /// The (segment, effector) holds released for a regrasp.
+    pub released: Vec<(usize, usize)>,
 }
 
 impl ContactSchedule {
     /// The schedule of the repaired key poses; the contacts of the limbs in `grips` are grips.
-    pub fn new(model: &Model, poses: &[RepairedPose], grips: &[Limb]) -> ContactSchedule {
+    /// `regrasps` lists (segment, effector) holds to release where `MIN_HOLDS_LEFT` allows.
+    pub fn new(
+        model: &Model,
+        poses: &[RepairedPose],
+        grips: &[Limb],
+        regrasps: &[(usize, usize)],
+    ) -> ContactSchedule {
         let mut points = vec![];
         let mut first_point = vec![];
         for (ei, ee) in model.end_effectors.iter().enumerate() {
@@ -65,20 +81,30 @@ impl ContactSchedule {
         let ncap = model.capsules.len();
         let (mut segments, mut segment_held, mut segment_skip, mut segment_skip_ends) =
             (vec![], vec![], vec![], vec![]);
-        for w in poses.windows(2) {
+        let mut released = vec![];
+        for (j, w) in poses.windows(2).enumerate() {
             let mut free = vec![false; nv];
             let mut held = vec![];
             let mut skip = vec![false; ncap];
             let mut skip_ends = vec![false; ncap];
+            let same_place = |ei: usize| {
+                let a = w[0].contacts.iter().find(|c| c.effector == ei);
+                let b = w[1].contacts.iter().find(|c| c.effector == ei);
+                matches!((a, b), (Some(a), Some(b))
+                    if centre(&a.points).distance(centre(&b.points)) < HOLD_TOLERANCE)
+            };
+            let regrasped = |ei: usize| regrasps.contains(&(j, ei));
+            let others = (0..model.end_effectors.len())
+                .filter(|&ei| same_place(ei) && !regrasped(ei))
+                .count();
             for (ei, ee) in model.end_effectors.iter().enumerate() {
                 let a = w[0].contacts.iter().find(|c| c.effector == ei);
                 let b = w[1].contacts.iter().find(|c| c.effector == ei);
-                let is_held = match (a, b) {
-                    (Some(a), Some(b)) => {
-                        centre(&a.points).distance(centre(&b.points)) < HOLD_TOLERANCE
-                    }
-                    _ => false,
-                };
+                let release = same_place(ei) && regrasped(ei) && others >= MIN_HOLDS_LEFT;
+                if release {
+                    released.push((j, ei));
+                }
+                let is_held = same_place(ei) && !release;
                 if is_held {
                     let a = a.expect("held implies active");
                     for (k, target) in a.points.iter().enumerate() {
@@ -126,6 +152,7 @@ impl ContactSchedule {
             segment_held,
             segment_skip,
             segment_skip_ends,
+            released,
         }
     }
 
@@ -151,4 +178,102 @@ impl ContactSchedule {
 
 fn centre(points: &[DVec3]) -> DVec3 {
     points.iter().copied().sum::<DVec3>() / points.len().max(1) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::character::rocketbox::{build_rocketbox, RocketboxOptions};
+    use crate::data::Data;
+    use crate::planner::problem::ContactTarget;
+    use crate::planner::repair::patch_fk;
+
+    const URDF: &str = include_str!("../../tests/fixtures/itomp/rocketbox_male.urdf");
+
+    /// Two identical key poses with the given limbs in contact where the standing pose puts them.
+    fn standing_on(model: &Model, limbs: &[Limb]) -> Vec<RepairedPose> {
+        let q = vec![0.0; model.nv()];
+        let mut data = Data::new(model);
+        crate::algorithm::forward_kinematics(model, &mut data, &q);
+        let contacts = limbs
+            .iter()
+            .map(|&limb| {
+                let effector = model
+                    .end_effectors
+                    .iter()
+                    .position(|e| e.limb == limb)
+                    .unwrap();
+                let fk = patch_fk(model, &data, effector);
+                ContactTarget {
+                    limb,
+                    effector,
+                    points: fk.points,
+                    normal: -fk.normal,
+                }
+            })
+            .collect();
+        vec![RepairedPose { q, contacts }; 2]
+    }
+
+    fn held_effectors(s: &ContactSchedule) -> Vec<usize> {
+        let mut e: Vec<usize> = s.segment_held[0]
+            .iter()
+            .map(|h| s.points[h.point].effector)
+            .collect();
+        e.dedup();
+        e
+    }
+
+    #[test]
+    fn a_regrasp_releases_its_hold_only_while_two_other_limbs_stay_held() {
+        let model =
+            build_rocketbox(URDF, "rocketbox_male.urdf", &RocketboxOptions::default()).unwrap();
+        let effector = |limb| {
+            model
+                .end_effectors
+                .iter()
+                .position(|e| e.limb == limb)
+                .unwrap()
+        };
+        let (lf, rf, rh) = (
+            effector(Limb::LeftFoot),
+            effector(Limb::RightFoot),
+            effector(Limb::RightHand),
+        );
+        let poses = standing_on(&model, &[Limb::LeftFoot, Limb::RightFoot, Limb::RightHand]);
+
+        // No regrasp: all three are held, the hand's chain is not free.
+        let s = ContactSchedule::new(&model, &poses, &[], &[]);
+        assert_eq!(held_effectors(&s), vec![lf, rf, rh]);
+        assert!(s.released.is_empty());
+
+        // The hand regrasps with both feet held: it is free in the segment and carries nothing.
+        let s = ContactSchedule::new(&model, &poses, &[], &[(0, rh)]);
+        assert_eq!(held_effectors(&s), vec![lf, rf]);
+        assert_eq!(s.released, vec![(0, rh)]);
+        let hand_chain = &model.end_effectors[rh].chain;
+        assert!(model
+            .own_chain(rh)
+            .all(|j| s.segments[0].free_joints[j] && hand_chain.contains(&j)));
+        // Its end capsules still skip the scene where it touches down and lifts off.
+        let hand_joint = model.frames[model.end_effectors[rh].frame].joint;
+        assert!(model
+            .capsules
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.joint == hand_joint)
+            .all(|(i, _)| s.segment_skip_ends[0][i] && !s.segment_skip[0][i]));
+
+        // Feet and hand all asking to regrasp, or one foot with only one other hold left: nothing
+        // is released, so the body is never left without support.
+        let s = ContactSchedule::new(&model, &poses, &[], &[(0, lf), (0, rf), (0, rh)]);
+        assert_eq!(held_effectors(&s), vec![lf, rf, rh]);
+        let two = standing_on(&model, &[Limb::LeftFoot, Limb::RightFoot]);
+        let s = ContactSchedule::new(&model, &two, &[], &[(0, lf)]);
+        assert_eq!(held_effectors(&s), vec![lf, rf]);
+        assert!(s.released.is_empty());
+        // A regrasp of another segment changes nothing here.
+        let s = ContactSchedule::new(&model, &poses, &[], &[(1, rh)]);
+        assert_eq!(held_effectors(&s), vec![lf, rf, rh]);
+    }
 }

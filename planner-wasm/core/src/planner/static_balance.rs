@@ -258,15 +258,6 @@ fn tangential_ratio(f: DVec3, n: DVec3) -> f64 {
     (f - n * fn_).length() / fn_.max(1e-9)
 }
 
-fn limb_name(limb: Limb) -> &'static str {
-    match limb {
-        Limb::LeftFoot => "left foot",
-        Limb::RightFoot => "right foot",
-        Limb::LeftHand => "left hand",
-        Limb::RightHand => "right hand",
-    }
-}
-
 fn explain(v: Verdict, margin: Option<f64>, mu: f64) -> String {
     match v {
         Verdict::Balanced => match margin {
@@ -288,11 +279,11 @@ fn explain(v: Verdict, margin: Option<f64>, mu: f64) -> String {
         ),
         Verdict::LeavesCone { limb } => format!(
             "Not balanced: the {} would need more friction than μ = {mu} (its force leaves the cone).",
-            limb_name(limb)
+            limb.label()
         ),
         Verdict::WouldPull { limb } => format!(
             "Not balanced: the {} would have to pull on its surface.",
-            limb_name(limb)
+            limb.label()
         ),
         Verdict::CannotHoldMoment => {
             "Not balanced: the contacts cannot stop the body from tipping (they lie on a point or a line).".into()
