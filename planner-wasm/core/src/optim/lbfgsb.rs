@@ -87,6 +87,7 @@ pub fn minimize(
         vec![0.0; settings.memory],
     );
     let mut free = vec![true; n];
+    let mut mask = vec![1.0; n];
     let report = |cost, iterations, evaluations, stop| LbfgsbReport {
         cost,
         iterations,
@@ -103,6 +104,7 @@ pub fn minimize(
             let at_lower = x[i] <= lower[i] && g[i] > 0.0;
             let at_upper = x[i] >= upper[i] && g[i] < 0.0;
             free[i] = !(at_lower || at_upper);
+            mask[i] = if free[i] { 1.0 } else { 0.0 };
             if free[i] {
                 pg_norm = pg_norm.max(g[i].abs());
             }
@@ -116,20 +118,20 @@ pub fn minimize(
         }
         let k = s_hist.len();
         for j in (0..k).rev() {
-            let a = rho[j] * dot_free(&s_hist[j], &d, &free);
+            let a = rho[j] * dot_free(&s_hist[j], &d, &mask);
             alpha_buf[j] = a;
-            axpy_free(-a, &y_hist[j], &mut d, &free);
+            axpy_free(-a, &y_hist[j], &mut d, &mask);
         }
         if k > 0 {
             let (s, y) = (&s_hist[k - 1], &y_hist[k - 1]);
-            let gamma = dot_free(s, y, &free) / dot_free(y, y, &free).max(f64::MIN_POSITIVE);
+            let gamma = dot_free(s, y, &mask) / dot_free(y, y, &mask).max(f64::MIN_POSITIVE);
             if gamma.is_finite() && gamma > 0.0 {
                 d.iter_mut().for_each(|v| *v *= gamma);
             }
         }
         for j in 0..k {
-            let b = rho[j] * dot_free(&y_hist[j], &d, &free);
-            axpy_free(alpha_buf[j] - b, &s_hist[j], &mut d, &free);
+            let b = rho[j] * dot_free(&y_hist[j], &d, &mask);
+            axpy_free(alpha_buf[j] - b, &s_hist[j], &mut d, &mask);
         }
         let slope: f64 = d.iter().zip(&g).map(|(a, b)| a * b).sum();
         if slope >= 0.0 || !slope.is_finite() {
@@ -212,20 +214,31 @@ fn project(x: &mut [f64], lower: &[f64], upper: &[f64]) {
     }
 }
 
-fn dot_free(a: &[f64], b: &[f64], free: &[bool]) -> f64 {
-    a.iter()
-        .zip(b)
-        .zip(free)
-        .filter(|(_, f)| **f)
-        .map(|((x, y), _)| x * y)
-        .sum()
+/// Σ a_i b_i over the free variables (`mask` 1 for free, 0 for fixed), in four interleaved
+/// partial sums so that the loop vectorises; the order is fixed, so the result does not depend
+/// on anything but the inputs.
+fn dot_free(a: &[f64], b: &[f64], mask: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb, cm) = (a.chunks_exact(4), b.chunks_exact(4), mask.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .zip(cm.remainder())
+        .map(|((x, y), m)| x * y * m)
+        .sum();
+    for ((x, y), m) in ca.zip(cb).zip(cm) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k] * m[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
-fn axpy_free(alpha: f64, x: &[f64], y: &mut [f64], free: &[bool]) {
-    for i in 0..y.len() {
-        if free[i] {
-            y[i] += alpha * x[i];
-        }
+/// y += α x on the free variables (a fixed one gains α x_i · 0 = 0).
+fn axpy_free(alpha: f64, x: &[f64], y: &mut [f64], mask: &[f64]) {
+    for ((y, x), m) in y.iter_mut().zip(x).zip(mask) {
+        *y += alpha * x * m;
     }
 }
 

@@ -100,7 +100,9 @@ pub struct FullDofSettings {
     /// The torque-limit term acts beyond this fraction of each effort limit below it, and the
     /// range term this far (rad or m) inside each joint range, as the collision margin does for
     /// contacts: a squared penalty only drives an excess towards zero, so aiming inside the
-    /// limits leaves the limits themselves kept (the metrics count any excess).
+    /// limits leaves the limits themselves kept (the metrics count any excess). The torque margin
+    /// is 4 %: at 2 % the suitcase's wrist (15 kg on a 15 N·m joint) ended within a few tenths of
+    /// a newton-metre of its limit, and a change of rounding alone put three frames over it.
     pub torque_margin: f64,
     pub range_margin: f64,
     /// Torque scale (N·m) of joints without a finite effort limit.
@@ -149,7 +151,7 @@ impl Default for FullDofSettings {
             torque_weight: 1e-1,
             torque_limit_weight: 1e2,
             position_limit_weight: 1e6,
-            torque_margin: 0.02,
+            torque_margin: 0.04,
             range_margin: 0.002,
             default_torque_scale: 200.0,
             slip_weight: 1e5,
