@@ -103,6 +103,24 @@ test('a rigged glTF character imports standing, with the bones it mapped; undo g
   await expect.poll(() => page.evaluate(() => (window as any).poise.player.skinned)).toBe(true);
   await page.evaluate(() => (window as any).poise.player.clock.seekFrame(10));
   await sameBox();
+  // A frame that penetrates tints the mesh red, as it tints the capsules (the highlight is on by
+  // default): mark frame 20 as 1 cm inside the scene.
+  const tintedAt = (f: number) => page.evaluate((f) => {
+    const pl = (window as any).poise.player;
+    pl.clock.seekFrame(f);
+    return pl.tinted as boolean;
+  }, f);
+  expect(await tintedAt(20)).toBe(false);
+  await page.evaluate(() => { (window as any).poise.player.motion.metrics.penetration[20] = 0.01; });
+  expect(await tintedAt(21)).toBe(false);
+  expect(await tintedAt(20)).toBe(true);
+  await settle(page);
+  const red = await page.screenshot({ path: 'test-results/import-gltf-penetration.png' });
+  await page.evaluate(() => (window as any).poise.player.setOverlay('penetration', false));
+  expect(await tintedAt(20)).toBe(false);
+  await settle(page);
+  expect(changedFraction(red, await page.screenshot(), box)).toBeGreaterThan(0.003);
+  await page.evaluate(() => (window as any).poise.player.setOverlay('penetration', true));
   await page.getByRole('button', { name: 'Undo' }).click(); // the drag
   await page.getByRole('button', { name: 'Undo' }).click(); // the import
   await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('walk');

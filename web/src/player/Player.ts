@@ -82,7 +82,6 @@ export class Player {
     this.character_ = character;
     this.main = new CapsuleCharacter(character);
     this.viewport.world.add(this.main.object);
-    this.penetration.setTarget(this.main);
     this.applySkin();
     for (const o of this.overlays) o.setMotion(motion, character);
     if (this.viewport.character) this.viewport.character.visible = false; // the glTF figure gives way
@@ -116,6 +115,7 @@ export class Player {
   setSkin(skin: SkinnedCharacter | null) {
     if (skin === this.skin) return;
     if (this.skin) {
+      this.penetration.setTargets(this.main ? [this.main] : []);
       this.viewport.scene.remove(this.skin.object);
       this.skin.dispose();
     }
@@ -139,6 +139,7 @@ export class Player {
     const on = !!(this.skin && this.main && this.character_ && this.skin.fits(this.character_));
     if (this.skin) this.skin.object.visible = on;
     if (this.main) this.main.object.visible = !on;
+    this.penetration.setTargets([this.main, on ? this.skin : null].filter((t) => t !== null));
     this.shownFrame = -1;
     // Redraw now when the clock already runs on this motion (a skin that arrived after it);
     // `load` sets the clock's times next, which redraws anyway.
@@ -206,8 +207,8 @@ export class Player {
     this.viewport.requestRender();
   }
 
-  /** Whether the penetration highlight tints the character in the shown frame. */
-  get tinted(): boolean { return this.main?.isTinted ?? false; }
+  /** Whether the penetration highlight tints the drawn character (capsules or skin) in the shown frame. */
+  get tinted(): boolean { return (this.skinned ? this.skin?.isTinted : this.main?.isTinted) ?? false; }
 
   /** Called after load/clear (for the UI). */
   subscribe(l: () => void): () => void {
@@ -294,13 +295,13 @@ export class Player {
 
   private clearCharacter() {
     this.clearGhosts();
+    this.penetration.setTargets([]);
     if (this.main) {
       this.viewport.world.remove(this.main.object);
       this.main.dispose();
       this.main = null;
     }
     if (this.skin) this.skin.object.visible = false;
-    this.penetration.setTarget(null);
   }
 
   dispose() {

@@ -21,6 +21,8 @@ export class SkinnedCharacter {
   private readonly p = new THREE.Vector3();
   private readonly q = new THREE.Quaternion();
   private readonly one = new THREE.Vector3(1, 1, 1);
+  /** The file's own colours of each tinted material, to restore (empty when not tinted). */
+  private readonly untinted = new Map<THREE.Material, { color?: THREE.Color; emissive?: THREE.Color }>();
 
   private constructor(readonly character: CharacterInfo, meshes: THREE.SkinnedMesh[]) {
     const skin = character.skin ?? [];
@@ -115,6 +117,37 @@ export class SkinnedCharacter {
     });
     return box;
   }
+
+  /**
+   * Colours the whole mesh (red for a penetration, as the capsules are), or restores the file's
+   * own colours (null). Lit materials glow with the colour over their own; unlit ones take it.
+   */
+  setTint(color: THREE.ColorRepresentation | null) {
+    if (color === null) {
+      for (const [mat, c] of this.untinted) {
+        const m = mat as THREE.MeshStandardMaterial;
+        if (c.color) m.color.copy(c.color);
+        if (c.emissive) m.emissive.copy(c.emissive);
+      }
+      this.untinted.clear();
+      return;
+    }
+    const tint = new THREE.Color(color);
+    this.object.traverse((o) => {
+      const mesh = o as THREE.Mesh;
+      if (!mesh.isMesh) return;
+      for (const mat of Array.isArray(mesh.material) ? mesh.material : [mesh.material]) {
+        const m = mat as THREE.MeshStandardMaterial;
+        if (!this.untinted.has(mat)) {
+          this.untinted.set(mat, { color: m.color?.clone(), emissive: m.emissive?.clone() });
+        }
+        if (m.emissive) m.emissive.copy(tint).multiplyScalar(0.6);
+        else m.color?.copy(tint);
+      }
+    });
+  }
+
+  get isTinted(): boolean { return this.untinted.size > 0; }
 
   /** Frees the meshes' GPU buffers and materials. */
   dispose() {
