@@ -259,6 +259,28 @@ mod tests {
     }
 
     #[test]
+    fn masked_products_count_only_the_free_variables() {
+        // Lengths around the four-wide chunks, fixed entries holding large values.
+        for n in [0, 1, 3, 4, 5, 9, 17] {
+            let a: Vec<f64> = (0..n).map(|i| 0.5 + i as f64).collect();
+            let b: Vec<f64> = (0..n).map(|i| 2.0 - 0.25 * i as f64).collect();
+            let mask: Vec<f64> = (0..n).map(|i| if i % 3 == 1 { 0.0 } else { 1.0 }).collect();
+            let mut big = a.clone();
+            for i in (0..n).filter(|i| i % 3 == 1) {
+                big[i] = 1e12;
+            }
+            let want: f64 = (0..n).filter(|i| i % 3 != 1).map(|i| a[i] * b[i]).sum();
+            assert!((dot_free(&big, &b, &mask) - want).abs() < 1e-9 * (1.0 + want.abs()));
+            let mut y = b.clone();
+            axpy_free(2.0, &big, &mut y, &mask);
+            for i in 0..n {
+                let expect = if i % 3 == 1 { b[i] } else { b[i] + 2.0 * a[i] };
+                assert_eq!(y[i], expect, "n {n} entry {i}");
+            }
+        }
+    }
+
+    #[test]
     fn finds_the_unconstrained_rosenbrock_minimum() {
         let mut x = vec![-1.2, 1.0, -0.5, 0.8];
         let (lo, hi) = (vec![-5.0; 4], vec![5.0; 4]);

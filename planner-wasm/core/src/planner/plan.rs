@@ -592,8 +592,9 @@ fn consolidate_holds(
             match limb_only {
                 Some(r) if reached(&r) => out[j].q = r.q,
                 limb_only => {
-                    // The snapped limb cannot reach the hold on its own (crawl's pose 6: the
-                    // left foot stays 3 cm off): the whole body moves, every contact a goal.
+                    // The snapped limb cannot reach the hold on its own (climb's pose 13: the
+                    // right hand stayed 9 cm off; crawl's poses 21-24: the right foot 1 cm):
+                    // the whole body moves, every contact a goal.
                     problem.points = out[j]
                         .contacts
                         .iter()
