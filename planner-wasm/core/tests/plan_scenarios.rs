@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::load;
+use common::{assert_diagnosis, load};
 use poise_core::planner::control::unbounded;
 use poise_core::planner::naturalness::naturalness;
 use poise_core::planner::pipeline::{plan_scenario, ScenarioPlan};
@@ -151,13 +151,7 @@ fn crawling_regrasps_a_hold_no_motion_can_keep_instead_of_sliding_on_it() {
         .unwrap_or_else(|| panic!("no regrasp in segment 19: {:?}", out.regrasps));
     assert_eq!(r.limb, Limb::RightHand);
     assert!(r.joint_gap_rad > 2.0, "{r:?}");
-    assert!(
-        out.diagnostics
-            .iter()
-            .any(|d| d.contains("segment 19") && d.contains("right hand lets go")),
-        "{:?}",
-        out.diagnostics
-    );
+    assert_diagnosis(&out.diagnostics, &["segment 19", "right hand lets go"]);
     let m = out.inserted_per_segment;
     let key_times = &out.final_.trajectory.times;
     let (t0, t1) = (key_times[19 * (m + 1)], key_times[20 * (m + 1)]);
@@ -190,13 +184,7 @@ fn a_motion_without_any_support_ends_with_a_diagnosis() {
     let mut params = sc.spec.params.clone();
     params.full_dof.free_end_velocities = false;
     let out = plan(&sc, &params).output;
-    assert!(
-        out.diagnostics
-            .iter()
-            .any(|d| d.contains("segment 0") && d.contains("cannot balance")),
-        "{:?}",
-        out.diagnostics
-    );
+    assert_diagnosis(&out.diagnostics, &["segment 0", "cannot balance"]);
     assert!(
         out.final_.summary.max_force_residual_pct_weight > 50.0,
         "no support means no balance"

@@ -3,10 +3,13 @@
 //! gets a small time budget and must end — with a result (and a diagnosis where the problem has no
 //! good answer) or an error naming the pose and contact — well within seconds, never panic or hang.
 
+mod common;
+
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
+use common::assert_diagnosis;
 use glam::{DAffine3, DVec3};
 use poise_core::model::Limb;
 use poise_core::planner::control::{Control, Progress};
@@ -63,17 +66,6 @@ fn plan(sc: &LoadedScenario, params: &PlanParams) -> (Result<ScenarioPlan>, f64)
         params.time_budget_s
     );
     (r, secs)
-}
-
-/// Asserts that one of the diagnostics contains every one of `words`.
-#[track_caller]
-fn assert_diagnosis(diagnostics: &[String], words: &[&str]) {
-    assert!(
-        diagnostics
-            .iter()
-            .any(|d| words.iter().all(|w| d.contains(w))),
-        "no diagnosis with {words:?} in {diagnostics:?}"
-    );
 }
 
 fn walk() -> LoadedScenario {

@@ -20,3 +20,14 @@ pub fn load(name: &str) -> LoadedScenario {
     let read = |p: &str| std::fs::read(dir.join(p)).map_err(|e| Error::new(p, "", e.to_string()));
     load_scenario(&spec, &read).unwrap_or_else(|e| panic!("{e}"))
 }
+
+/// Asserts that one of the diagnostics contains every one of `words`.
+#[track_caller]
+pub fn assert_diagnosis(diagnostics: &[String], words: &[&str]) {
+    assert!(
+        diagnostics
+            .iter()
+            .any(|d| words.iter().all(|w| d.contains(w))),
+        "no diagnosis with {words:?} in {diagnostics:?}"
+    );
+}
