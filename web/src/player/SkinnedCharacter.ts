@@ -12,21 +12,29 @@
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import type { CharacterInfo, Motion } from '../planner/motion';
+import type { SkinnedGlbMesh, SkinnedGlbSource } from '../export/skinnedGlb';
+import { skinBoneMatrix } from './skinPlacement';
 
 export class SkinnedCharacter {
   readonly object = new THREE.Group();
   private readonly bones: THREE.Bone[];
   private readonly offsets: THREE.Matrix4[];
-  private readonly body = new THREE.Matrix4();
-  private readonly p = new THREE.Vector3();
-  private readonly q = new THREE.Quaternion();
-  private readonly one = new THREE.Vector3(1, 1, 1);
+  /** Per skin joint (skin order) the index of its parent joint in the file, −1 for none. */
+  private readonly parents: number[];
   /** The file's own colours of each tinted material, to restore (empty when not tinted). */
   private readonly untinted = new Map<THREE.Material, { color?: THREE.Color; emissive?: THREE.Color }>();
 
   private constructor(readonly character: CharacterInfo, meshes: THREE.SkinnedMesh[]) {
     const skin = character.skin ?? [];
     this.object.name = `skin-${character.name}`;
+    // The file's hierarchy among the skin's joints (the export keeps it): a joint's nearest
+    // ancestor that is a joint.
+    const fileBones = meshes[0].skeleton.bones;
+    this.parents = fileBones.map((b) => {
+      let a = b.parent;
+      while (a && !fileBones.includes(a as THREE.Bone)) a = a.parent;
+      return a ? fileBones.indexOf(a as THREE.Bone) : -1;
+    });
     this.offsets = skin.map((j) => new THREE.Matrix4().fromArray(j.offset));
     this.bones = skin.map((j) => {
       const b = new THREE.Bone();
@@ -96,12 +104,7 @@ export class SkinnedCharacter {
   showFrame(m: Motion, f: number, world: THREE.Matrix4) {
     const nv = this.character.nv;
     this.character.skin?.forEach((j, i) => {
-      const o = (f * nv + j.joint) * 7;
-      const bp = m.bodyPoses;
-      this.p.set(bp[o], bp[o + 1], bp[o + 2]);
-      this.q.set(bp[o + 3], bp[o + 4], bp[o + 5], bp[o + 6]);
-      this.body.compose(this.p, this.q, this.one);
-      this.bones[i].matrixWorld.multiplyMatrices(world, this.body).multiply(this.offsets[i]);
+      skinBoneMatrix(m, nv, f, j.joint, this.offsets[i], world, this.bones[i].matrixWorld);
     });
   }
 
@@ -148,6 +151,33 @@ export class SkinnedCharacter {
   }
 
   get isTinted(): boolean { return this.untinted.size > 0; }
+
+  /**
+   * What the GLB export writes (`export/skinnedGlb.ts`): the skin's joints and the file's
+   * hierarchy among them, and per skinned mesh its geometry (shared, not to be changed), copies
+   * of its materials in the file's own colours (untinted) and the file's inverse bind matrices.
+   */
+  exportSource(): SkinnedGlbSource {
+    const meshes: SkinnedGlbMesh[] = [];
+    const untinted = (mat: THREE.Material) => {
+      const copy = mat.clone() as THREE.MeshStandardMaterial;
+      const c = this.untinted.get(mat);
+      if (c?.color) copy.color.copy(c.color);
+      if (c?.emissive) copy.emissive.copy(c.emissive);
+      return copy;
+    };
+    this.object.traverse((o) => {
+      const m = o as THREE.SkinnedMesh;
+      if (!m.isSkinnedMesh) return;
+      meshes.push({
+        name: m.name,
+        geometry: m.geometry,
+        material: Array.isArray(m.material) ? m.material.map(untinted) : untinted(m.material),
+        boneInverses: m.skeleton.boneInverses,
+      });
+    });
+    return { name: this.character.name, nv: this.character.nv, skin: this.character.skin ?? [], parents: this.parents, meshes };
+  }
 
   /** Frees the meshes' GPU buffers and materials. */
   dispose() {

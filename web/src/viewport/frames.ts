@@ -17,3 +17,16 @@ export function makePlannerWorldGroup(): THREE.Group {
 export function plannerToThree(x: number, y: number, z: number): THREE.Vector3 {
   return new THREE.Vector3(x, z, -y);
 }
+
+/**
+ * The conversion as a matrix (a fresh copy): planner world (z-up) → three.js / glTF world
+ * (y-up), exactly (x, y, z) → (x, z, −y); what the `world` group applies.
+ */
+export function plannerToThreeMatrix(): THREE.Matrix4 {
+  return new THREE.Matrix4().set(
+    1, 0, 0, 0,
+    0, 0, 1, 0,
+    0, -1, 0, 0,
+    0, 0, 0, 1,
+  );
+}
