@@ -259,3 +259,37 @@ test('the whole climb scenario (481 frames) plans to the end in the threaded bui
   expect(plan.frames).toBe(plan.report.frames);
   await page.screenshot({ path: testInfo.outputPath('climb-planned.png') });
 });
+
+test('the worker warms each scenario up once, and a plan clicked during a warm-up waits for it and plans to the end', async ({ page }) => {
+  test.setTimeout(120_000);
+  await openApp(page);
+  // The planner's worker is the one whose global scope carries the warm-up log (the rayon pool's are not).
+  type WarmUps = { files: string[]; running: boolean };
+  const plannerWorker = async () => {
+    for (const w of page.workers()) {
+      if (await w.evaluate(() => 'poiseWarmUps' in globalThis).catch(() => false)) return w;
+    }
+    return null;
+  };
+  await expect.poll(async () => (await plannerWorker()) !== null, { timeout: 10_000 }).toBe(true);
+  const worker = (await plannerWorker())!;
+  const warmUps = () => worker.evaluate(() => (globalThis as unknown as { poiseWarmUps: WarmUps }).poiseWarmUps);
+  await expect.poll(warmUps, { timeout: 15_000 }).toEqual({ files: ['walk.json'], running: false });
+
+  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('climb');
+  await expect.poll(() => poise(page).get('loadedScenario'), { timeout: 30_000 }).toBe('climb');
+  // Climb's own warm-up starts a second after it loads (its scene is a mesh, walk's a half-space);
+  // click Plan while it runs.
+  await expect.poll(warmUps, { timeout: 15_000, intervals: [10] }).toEqual({ files: ['walk.json', 'climb.json'], running: true });
+  const plan = await planToEnd(page);
+  expect(plan.cancelled).toBe(false);
+  expect(plan.frames).toBe(481);
+  expect(plan.report.phase3.iterations).toBeGreaterThan(3); // the user's plan, not the warm-up's 3 iterations
+  expect((await warmUps()).running).toBe(false);
+
+  // Back to walk: it was warmed up already, so no second warm-up runs.
+  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('walk');
+  await expect.poll(() => poise(page).get('loadedScenario'), { timeout: 30_000 }).toBe('walk');
+  await page.waitForTimeout(1500);
+  expect(await warmUps()).toEqual({ files: ['walk.json', 'climb.json'], running: false });
+});
