@@ -77,7 +77,7 @@ test('save a project, open it again, reload and find it autosaved', async ({ pag
   await download.saveAs(file);
   const text = await readFile(file, 'utf8');
   expect(JSON.parse(text)).toEqual(saved);
-  expect(JSON.parse(text)).toMatchObject({ format: 'poise-project', version: 1, scenario: 'suitcase' });
+  expect(JSON.parse(text)).toMatchObject({ format: 'poise-project', version: 2, scenario: 'suitcase' });
 
   // change everything, then open the saved file with the picker
   await pickScenario(page, 'crawl');

@@ -293,3 +293,42 @@ test('the worker warms each scenario up once, and a plan clicked during a warm-u
   await page.waitForTimeout(1500);
   expect(await warmUps()).toEqual({ files: ['walk.json', 'climb.json'], running: false });
 });
+
+test('planner settings reach the plan (friction, iterations, seed); a value out of range is named and changes nothing; undo', async ({ page }) => {
+  await openApp(page);
+  await page.getByText('Planner settings').click();
+  const friction = page.getByRole('spinbutton', { name: 'Friction μ' });
+  const iterations = page.getByRole('spinbutton', { name: 'Iterations' });
+  const seed = page.getByRole('spinbutton', { name: 'Seed' });
+  const settings = () => poise(page).get<Record<string, unknown>>('store.project.settings');
+  await expect(friction).toHaveAttribute('placeholder', "scenario's");
+
+  await friction.fill('5');
+  await friction.press('Tab');
+  await expect(page.getByRole('alert').filter({ hasText: 'Friction' })).toHaveText("Friction must be between 0.05 and 2, got 5; the project keeps the scenario's value.");
+  await expect(friction).toHaveAttribute('aria-invalid', 'true');
+  expect(await settings()).toEqual({});
+
+  await friction.fill('0.3');
+  await friction.press('Tab');
+  await iterations.fill('20');
+  await iterations.press('Tab');
+  await seed.fill('7');
+  await seed.press('Tab');
+  await page.getByRole('combobox', { name: 'At key poses' }).selectOption('zero');
+  expect(await settings()).toEqual({ friction: 0.3, iterations: 20, seed: 7, keyVelocities: 'zero' });
+  await expect(friction).not.toHaveAttribute('aria-invalid', 'true');
+
+  const plan = await planToEnd(page);
+  expect(plan.report.phase3.iterations).toBeLessThanOrEqual(20);
+  expect(plan.report.seed).toBe(7);
+  const mu = await page.evaluate(() => Array.from((window as any).poise.lastPlanMotion.friction as Float64Array));
+  expect(mu.length).toBeGreaterThan(0);
+  for (const m of mu) expect(m).toBeCloseTo(0.3, 12);
+
+  // Undo the four edits: the fields show the scenario's again.
+  for (let i = 0; i < 4; i++) await page.getByRole('button', { name: 'Undo' }).click();
+  expect(await settings()).toEqual({});
+  await expect(friction).toHaveValue('');
+  await expect(iterations).toHaveValue('');
+});

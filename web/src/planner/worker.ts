@@ -17,6 +17,7 @@
 import type { KeyContact, Project } from '../state/Project';
 import type { CharacterInfo, Motion } from './motion';
 import { fromBase64 } from '../state/customScenario';
+import { planParams } from '../state/planParams';
 import type {
   CheckReport, CustomLoad, DragReply, ExportFile, ExportFormat, LoadedScenario, PlannerInfo, PlanReport, PlanResult, Progress, Reply,
   Request, RequestKind, SceneMesh, PoseMotion, SessionKeyPose,
@@ -271,7 +272,8 @@ async function plan(id: number, name: string, project: Project, params?: Record<
   const g = globalThis as { poiseProgress?: (json: string) => void };
   g.poiseProgress = (json) => postProgress(id, JSON.parse(json) as PollState, started);
   try {
-    s.start(JSON.stringify(params ?? {}));
+    // The project's settings over the scenario's, and a request's own parameters over both.
+    s.start(JSON.stringify({ ...planParams(project.settings), ...params }));
     for (;;) {
       // A panic on a rayon thread leaves the job unfinished forever: stop polling.
       const crash = takeCrash();

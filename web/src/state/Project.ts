@@ -71,13 +71,40 @@ export interface ProjectPayload {
   offset: [number, number, number];
 }
 
-/** Planner settings of the project. */
+/** How the key poses are passed in phase 1 (the planner's `KeyVelocities`). */
+export type KeyVelocities = 'free_limbs' | 'zero';
+
+/**
+ * Planner settings of the project, each over the scenario's own: a field that is absent leaves
+ * the scenario's value (its file's `params`, else the planner's default). Ranges are checked by
+ * `validateProject` and by the settings panel (`SETTING_RANGES`).
+ */
 export interface ProjectSettings {
-  /** Frame rate (frames/s) at which the planned motion is sampled, 10..240. */
-  frameRate: number;
-  /** Friction coefficient μ of the ground and the scene's surfaces (dimensionless, 0..2). */
-  friction: number;
+  /** Coulomb friction coefficient μ of every contact (dimensionless). Planner default 0.8. */
+  friction?: number;
+  /**
+   * Velocities at the key poses in phase 1: `free_limbs`, limbs that touch nothing keep moving
+   * through a key pose (Poise's default, natural); `zero`, everything stops there (the paper's).
+   */
+  keyVelocities?: KeyVelocities;
+  /** Most phase-3 iterations (a whole number). Planner default 300. */
+  iterations?: number;
+  /** Wall-clock budget of one plan (s); the optimisers stop at it and keep their best. Default 120. */
+  timeBudget?: number;
+  /** Seed of the planner's random choices (a whole number): the same seed plans the same motion. Default 1. */
+  seed?: number;
 }
+
+/** The range of each numeric setting: [lowest, highest, unit, whole number]. */
+export const SETTING_RANGES = {
+  friction: [0.05, 2, '', false],
+  iterations: [1, 5000, '', true],
+  timeBudget: [0.5, 600, 's', false],
+  seed: [0, 2 ** 32 - 1, '', true],
+} as const satisfies Record<string, readonly [number, number, string, boolean]>;
+
+/** The numeric settings. */
+export type NumericSetting = keyof typeof SETTING_RANGES;
 
 /**
  * A scenario made from the user's own files (an imported character, clip, pose file or scene):
@@ -100,10 +127,10 @@ export const CUSTOM_SCENARIO = 'custom';
 /** Largest total size of a custom scenario's files (bytes, before base64). */
 export const MAX_CUSTOM_BYTES = 48 << 20;
 
-/** The project file, version 1. */
+/** The project file, version 2. */
 export interface Project {
   format: 'poise-project';
-  version: 1;
+  version: 2;
   /** Scenario id (see `scenarios.ts`), or `CUSTOM_SCENARIO` with `custom`: the scene the character moves in. */
   scenario: string;
   /** The user's own scenario, when `scenario` is `CUSTOM_SCENARIO`. */
@@ -115,8 +142,9 @@ export interface Project {
 }
 
 export const PROJECT_FORMAT = 'poise-project';
-export const PROJECT_VERSION = 1;
-export const DEFAULT_SETTINGS: ProjectSettings = { frameRate: 30, friction: 0.7 };
+export const PROJECT_VERSION = 2;
+/** Every setting the scenario's. */
+export const DEFAULT_SETTINGS: ProjectSettings = {};
 
 /** A fresh project: the given scenario, one key pose at rest standing on both feet. */
 export function newProject(scenario: string): Project {
@@ -200,11 +228,16 @@ export type ProjectMigration = (p: Record<string, Json>) => Record<string, Json>
 
 /**
  * The steps from each earlier project version to the next: `PROJECT_MIGRATIONS[n]` turns a
- * version-n file into version n + 1. Version 1 is the first, so there is none yet: when the format
- * changes, bump `PROJECT_VERSION` and add the step from the version before it here (its test goes
- * beside the others in `Project.test.ts`). Files and autosaves are migrated when they are read.
+ * version-n file into version n + 1. When the format changes, bump `PROJECT_VERSION` and add the
+ * step from the version before it here (its test goes beside the others in `Project.test.ts`).
+ * Files and autosaves are migrated when they are read.
+ *
+ * 1 → 2: version 1's `settings` (`frameRate`, `friction`) were saved but never reached the
+ * planner, which planned with the scenario's own; they go, so a version-1 project plans as it did.
  */
-export const PROJECT_MIGRATIONS: Readonly<Record<number, ProjectMigration>> = {};
+export const PROJECT_MIGRATIONS: Readonly<Record<number, ProjectMigration>> = {
+  1: (p) => ({ ...p, version: 2, settings: {} }),
+};
 
 /**
  * Brings a parsed project file to version `current` by applying `migrations` in turn. Throws a
@@ -302,14 +335,38 @@ export function validateProject(json: Json, knownScenarios?: readonly string[]):
       offset: vec3(p.offset, `${at}.offset`),
     };
   });
-  if (!isObj(v.settings)) throw new ProjectError('settings', `must be an object, got ${describe(v.settings)}`);
-  const settings: ProjectSettings = {
-    frameRate: num(v.settings.frameRate, 'settings.frameRate', 10, 240, 'frames/s'),
-    friction: num(v.settings.friction, 'settings.friction', 0, 2, ''),
-  };
+  const settings = validateSettings(v.settings);
   return {
     format: PROJECT_FORMAT, version: PROJECT_VERSION, scenario, ...(custom ? { custom } : {}), keyPoses, payloads, settings,
   };
+}
+
+/** A numeric setting's value, or the problem with it (the message `validateProject` gives). */
+export function checkSetting(key: NumericSetting, v: Json): { value: number } | { problem: string } {
+  const [lo, hi, unit, whole] = SETTING_RANGES[key];
+  const u = unit ? ` ${unit}` : '';
+  if (!isNum(v)) return { problem: `must be a number${unit ? ` (${unit})` : ''}, got ${describe(v)}` };
+  if (whole && !Number.isInteger(v)) return { problem: `must be a whole number, got ${v}` };
+  if (v < lo || v > hi) return { problem: `must be between ${lo} and ${hi}${u}, got ${v}` };
+  return { value: v };
+}
+
+function validateSettings(v: Json): ProjectSettings {
+  if (!isObj(v)) throw new ProjectError('settings', `must be an object, got ${describe(v)}`);
+  const out: ProjectSettings = {};
+  for (const key of Object.keys(SETTING_RANGES) as NumericSetting[]) {
+    if (v[key] === undefined) continue;
+    const c = checkSetting(key, v[key]);
+    if ('problem' in c) throw new ProjectError(`settings.${key}`, c.problem);
+    out[key] = c.value;
+  }
+  if (v.keyVelocities !== undefined) {
+    if (v.keyVelocities !== 'free_limbs' && v.keyVelocities !== 'zero') {
+      throw new ProjectError('settings.keyVelocities', `must be "free_limbs" or "zero", got ${describe(v.keyVelocities)}`);
+    }
+    out.keyVelocities = v.keyVelocities;
+  }
+  return out;
 }
 
 function validateCustom(v: Json): CustomScenario {

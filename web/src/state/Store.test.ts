@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import {
   addKeyPose, canDelete, canMove, type Command, deleteKeyPose, duplicateKeyPose, moveKeyPose, replaceProject,
-  dragEndEffector, setDuration, setScenario, toggleContact,
+  dragEndEffector, setDuration, setScenario, setSetting, toggleContact,
 } from './commands';
 import { isContactActive, newProject, parseProject, type Project, ProjectError, serialiseProject, validateProject } from './Project';
 import { readFileSync } from 'node:fs';
@@ -70,6 +70,16 @@ describe('commands undo and redo', () => {
   it('set duration', () => {
     expect(roundTrip((p) => setDuration(p, 'k1', 0.75)).after.keyPoses[0].duration).toBe(0.75);
     expect(() => setDuration(sample(), 'k1', 0)).toThrow(/duration/);
+  });
+  it('set a planner setting, and back to the scenario\'s', () => {
+    const { s, after } = roundTrip((p) => setSetting(p, 'friction', 0.3, 'friction'));
+    expect(after.settings).toEqual({ friction: 0.3 });
+    s.run(setSetting(s.project, 'friction', 0.3, 'friction'));
+    s.run(setSetting(s.project, 'friction', undefined, 'friction'));
+    expect(s.project.settings).toEqual({});
+    expect(s.undo()).toBe(true);
+    expect(s.project.settings).toEqual({ friction: 0.3 });
+    expect(setSetting(sample(), 'seed', undefined, 'seed').label).toBe("Set seed to the scenario's");
   });
   it('toggle contact on, off, and a limb without an entry', () => {
     expect(isContactActive(roundTrip((p) => toggleContact(p, 'k1', 'left_foot')).after.keyPoses[0], 'left_foot')).toBe(false);
@@ -182,7 +192,7 @@ describe('project file', () => {
   });
   const broken: [string, (j: any) => void, RegExp][] = [
     ['format', (j) => { j.format = 'x'; }, /^format must be "poise-project"/],
-    ['version', (j) => { j.version = 2; }, /^version is 2: the file was written by a newer Poise/],
+    ['version', (j) => { j.version = 3; }, /^version is 3: the file was written by a newer Poise/],
     ['scenario', (j) => { j.scenario = 'moon'; }, /^scenario must be one of/],
     ['keyPoses', (j) => { j.keyPoses = []; }, /^keyPoses must hold at least one/],
     ['duration', (j) => { j.keyPoses[1].duration = -1; }, /^keyPoses\[1\]\.duration must be between/],
@@ -196,7 +206,7 @@ describe('project file', () => {
     ['position', (j) => { j.keyPoses[1].contacts[0].position = [0, 1]; }, /^keyPoses\[1\]\.contacts\[0\]\.position must be \[x, y, z\]/],
     ['payload mass', (j) => { j.payloads[0].mass = 0; }, /^payloads\[0\]\.mass must be between/],
     ['settings', (j) => { delete j.settings; }, /^settings must be an object/],
-    ['frame rate', (j) => { j.settings.frameRate = 1000; }, /^settings\.frameRate must be between 10 and 240/],
+    ['iterations', (j) => { j.settings.iterations = 10_000; }, /^settings\.iterations must be between 1 and 5000/],
     ['friction', (j) => { j.settings.friction = 'high'; }, /^settings\.friction must be a number/],
   ];
   for (const [what, breakIt, message] of broken) {

@@ -4,7 +4,8 @@
  * correct whatever the selection is when it is undone.
  */
 import {
-  CUSTOM_SCENARIO, type CustomScenario, freshKeyPoseId, type KeyContact, type KeyPose, type Limb, LIMB_NAME, type Project, standingContacts,
+  CUSTOM_SCENARIO, type CustomScenario, freshKeyPoseId, type KeyContact, type KeyPose, type Limb, LIMB_NAME, type Project,
+  type ProjectSettings, standingContacts,
 } from './Project';
 
 export interface Command {
@@ -125,6 +126,22 @@ export function setDuration(p: Project, id: string, seconds: number): Command {
     label: `Set duration of key pose ${i + 1} to ${seconds} s`,
     do: (s) => mapPose(s, id, (k) => ({ ...k, duration: seconds })),
     undo: (s) => mapPose(s, id, (k) => ({ ...k, duration: before })),
+  };
+}
+
+/** Sets one planner setting (`undefined`: back to the scenario's); `label` names it for undo. */
+export function setSetting<K extends keyof ProjectSettings>(p: Project, key: K, value: ProjectSettings[K], label: string): Command {
+  const before = p.settings[key];
+  const put = (s: Project, v: ProjectSettings[K]): Project => {
+    const settings = { ...s.settings };
+    if (v === undefined) delete settings[key];
+    else settings[key] = v;
+    return { ...s, settings };
+  };
+  return {
+    label: value === undefined ? `Set ${label} to the scenario's` : `Set ${label} to ${value}`,
+    do: (s) => put(s, value),
+    undo: (s) => put(s, before),
   };
 }
 

@@ -58,8 +58,8 @@ describe('share links', () => {
     await expect(projectFromShared('AAAA_not-deflate')).rejects.toThrow(/^is damaged/);
     const data = sharedData(await projectFragment(project(2)))!;
     await expect(projectFromShared(data.slice(0, -8))).rejects.toThrow(/^is damaged/);
-    const bad = { ...project(2), settings: { frameRate: 5, friction: 0.7 } };
-    await expect(projectFromShared(sharedData(await projectFragment(bad))!)).rejects.toThrow('settings.frameRate must be between 10 and 240 frames/s, got 5');
+    const bad = { ...project(2), settings: { timeBudget: 0.1 } };
+    await expect(projectFromShared(sharedData(await projectFragment(bad))!)).rejects.toThrow('settings.timeBudget must be between 0.5 and 600 s, got 0.1');
     await expect(projectFromShared(sharedData(await projectFragment(project(2)))!, ['walk'])).rejects.toThrow(/^scenario must be one of "walk", got "climb"$/);
   });
 
