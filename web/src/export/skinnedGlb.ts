@@ -168,7 +168,10 @@ export function skinnedAnimation(src: SkinnedGlbSource, motion: Motion, clipName
 /** The GLB file (bytes) of `motion` on the character of `src`; see `skinnedAnimation`. */
 export async function skinnedGlb(src: SkinnedGlbSource, motion: Motion, clipName: string): Promise<Uint8Array> {
   const { root, clip } = skinnedAnimation(src, motion, clipName);
-  const out = await new GLTFExporter().parseAsync(root, { binary: true, trs: true, onlyVisible: false, animations: [clip] });
+  const scene = new THREE.Scene();
+  scene.name = src.name;
+  scene.add(root);
+  const out = await new GLTFExporter().parseAsync(scene, { binary: true, trs: true, onlyVisible: false, animations: [clip] });
   if (!(out instanceof ArrayBuffer)) throw new Error('the glTF exporter did not write a binary file');
   return new Uint8Array(out);
 }

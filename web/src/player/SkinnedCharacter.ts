@@ -95,6 +95,9 @@ export class SkinnedCharacter {
     return new SkinnedCharacter(character, meshes);
   }
 
+  /** The character's name for people and file names: without the `user:` of the project's files. */
+  get label(): string { return this.character.name.replace(/^user:/, ''); }
+
   /** Whether this skin belongs to `c` (the character of a motion being shown). */
   fits(c: CharacterInfo): boolean {
     return c.name === this.character.name && c.nv === this.character.nv && c.skin?.length === this.bones.length;
@@ -176,7 +179,7 @@ export class SkinnedCharacter {
         boneInverses: m.skeleton.boneInverses,
       });
     });
-    return { name: this.character.name, nv: this.character.nv, skin: this.character.skin ?? [], parents: this.parents, meshes };
+    return { name: this.label, nv: this.character.nv, skin: this.character.skin ?? [], parents: this.parents, meshes };
   }
 
   /** Frees the meshes' GPU buffers and materials. */
