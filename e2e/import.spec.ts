@@ -1,10 +1,13 @@
 /**
  * Importing the user's own files: a BVH clip (key frames chosen in a dialog, foot contacts
  * detected), a rigged glTF character (bone-mapping report), a scene mesh, a malformed file
- * (an error naming it, nothing lost), and a BVH the app exported, imported back and planned.
+ * (an error naming it, nothing lost), a BVH the app exported, imported back and planned, and the
+ * GLB export of a plan on the rigged glTF character (its own skinned mesh, read back with three.js).
  */
 import { readFile } from 'node:fs/promises';
 import type { Page } from '@playwright/test';
+import * as THREE from 'three';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { expect, test } from './fixtures';
 import { changedFraction, openApp, settle } from './helpers';
 
@@ -126,6 +129,84 @@ test('a rigged glTF character imports standing, with the bones it mapped; undo g
   await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('walk');
   expect(await project(page)).toEqual(before);
   await expect.poll(() => page.evaluate(() => (window as any).poise.player.skinned)).toBe(false);
+});
+
+test('the GLB export of a plan on a rigged glTF character is that file\'s skinned mesh, animated by the planned motion', async ({ page }, testInfo) => {
+  await openApp(page);
+  await importFile(page, { name: 'RiggedFigure.glb', mimeType: 'model/gltf-binary', buffer: await readFile('public/characters/RiggedFigure.glb') });
+  await expect(page.getByRole('alert').filter({ hasText: 'Imported “RiggedFigure.glb”' })).toBeVisible();
+  await expect.poll(() => page.evaluate(() => (window as any).poise.player.skinned)).toBe(true);
+  await page.getByRole('button', { name: 'Plan', exact: true }).click();
+  await expect(status(page)).toHaveAttribute('data-notice', 'planned', { timeout: 120_000 });
+  await expect.poll(() => page.evaluate(() => (window as any).poise.player.skinned)).toBe(true);
+  const glbButton = page.getByRole('button', { name: 'GLB animation', exact: true });
+  await expect(glbButton).toHaveAttribute('title', /your own character's skinned mesh \(RiggedFigure\)/);
+  const d = page.waitForEvent('download');
+  await glbButton.click();
+  const file = await d;
+  expect(file.suggestedFilename()).toBe('poise-imported-RiggedFigure.glb');
+  const path = testInfo.outputPath(file.suggestedFilename());
+  await file.saveAs(path);
+  const bytes = await readFile(path);
+  expect(bytes.subarray(0, 4).toString('latin1')).toBe('glTF');
+
+  // What the app draws: the skin's bones (scene coordinates, y-up) at every frame of the final motion.
+  const shown = await page.evaluate(() => {
+    const p = (window as any).poise;
+    let mesh: any = null;
+    p.viewport.scene.traverse((o: any) => { if (!mesh && o.isSkinnedMesh && o.parent?.name?.startsWith('skin-')) mesh = o; });
+    const m = p.lastPlanMotion;
+    const frames: { frame: number; positions: number[][] }[] = [];
+    for (let f = 0; f < m.frames; f++) {
+      p.player.clock.seekFrame(f);
+      frames.push({ frame: p.player.frame, positions: mesh.skeleton.bones.map((b: any) => [b.matrixWorld.elements[12], b.matrixWorld.elements[13], b.matrixWorld.elements[14]]) });
+    }
+    return { finalShown: p.player.motion === m, t: Array.from(m.t as Float64Array), skinJoints: p.player.character.skin.length as number,
+      names: mesh.skeleton.bones.map((b: any) => b.name as string) as string[], frames };
+  });
+  expect(shown.finalShown).toBe(true);
+  expect(shown.frames.map((x) => x.frame)).toEqual(shown.t.map((_, f) => f));
+
+  // The file, read as three.js reads it: one skinned mesh on bones of the character's skin, one
+  // animation with a position and a rotation track on every bone, as long as the motion.
+  const gltf = await new GLTFLoader().parseAsync(bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength) as ArrayBuffer, '');
+  const meshes: THREE.SkinnedMesh[] = [];
+  gltf.scene.traverse((o) => { if ((o as THREE.SkinnedMesh).isSkinnedMesh) meshes.push(o as THREE.SkinnedMesh); });
+  expect(meshes.length).toBeGreaterThan(0);
+  const bones = meshes[0].skeleton.bones;
+  expect(bones).toHaveLength(shown.skinJoints);
+  expect(bones.map((b) => b.name)).toEqual(shown.names.map((n) => THREE.PropertyBinding.sanitizeNodeName(n)));
+  for (const m of meshes) expect(m.skeleton.bones.every((b, i) => b === bones[i]), `${m.name} uses the same bones`).toBe(true);
+  expect(gltf.animations).toHaveLength(1);
+  const clip = gltf.animations[0];
+  const trackNames = new Set(clip.tracks.map((t) => t.name));
+  for (const b of bones) {
+    expect(trackNames.has(`${b.name}.position`), `${b.name}.position`).toBe(true);
+    expect(trackNames.has(`${b.name}.quaternion`), `${b.name}.quaternion`).toBe(true);
+  }
+  const t = shown.t, dt = t[1] - t[0];
+  expect(Math.abs(clip.duration - (t[t.length - 1] - t[0]))).toBeLessThan(dt);
+
+  // Sampled at each frame's time, the bones are where the app draws them in that frame; the
+  // fastest bone moves well over the tolerance from one frame to the next, so a file a frame off
+  // (or of another motion) fails.
+  const mixer = new THREE.AnimationMixer(gltf.scene);
+  const action = mixer.clipAction(clip).setLoop(THREE.LoopOnce, 1);
+  action.clampWhenFinished = true;
+  action.play();
+  const v = (x: number[]) => new THREE.Vector3(x[0], x[1], x[2]);
+  let worst = 0, fastest = 0;
+  shown.frames.forEach(({ positions }, f) => {
+    mixer.setTime(t[f] - t[0]);
+    gltf.scene.updateMatrixWorld(true);
+    bones.forEach((b, i) => {
+      const d = new THREE.Vector3().setFromMatrixPosition(b.matrixWorld).distanceTo(v(positions[i]));
+      if (d > worst) worst = d;
+      if (f > 0) fastest = Math.max(fastest, v(positions[i]).distanceTo(v(shown.frames[f - 1].positions[i])));
+    });
+  });
+  expect(worst, 'largest distance (m) between an exported bone and the app\'s in the same frame').toBeLessThan(1e-4);
+  expect(fastest, 'largest step (m) of a bone from one frame to the next').toBeGreaterThan(1e-3);
 });
 
 test('a glTF character whose parts hang rigidly from its bones is drawn as capsules, with a notice saying why', async ({ page }) => {

@@ -9,7 +9,7 @@
 import './style.css';
 import { PlannerClient } from './planner/client';
 import type { CharacterInfo, Motion } from './planner/motion';
-import type { ExportFormat, LoadedScenario, PlannerInfo, PlanResult, PoseMotion, SessionKeyPose } from './planner/protocol';
+import type { ExportFile, ExportFormat, LoadedScenario, PlannerInfo, PlanResult, PoseMotion, SessionKeyPose } from './planner/protocol';
 import { type Ghost, Player } from './player/Player';
 import { Plots } from './plots/Plots';
 import { AutosaveStore, Debouncer } from './state/Autosave';
@@ -27,6 +27,7 @@ import { OverlayPanel } from './ui/OverlayPanel';
 import { PlanProgress } from './ui/PlanProgress';
 import { Importer } from './ui/Importer';
 import { PayloadPanel } from './ui/PayloadPanel';
+import { PlanSettingsPanel } from './ui/PlanSettingsPanel';
 import { patchCentre, PoseEditor } from './ui/PoseEditor';
 import { TeachPanel, type TeachSubject } from './ui/TeachPanel';
 import { ProjectFiles } from './ui/ProjectFiles';
@@ -103,6 +104,7 @@ const importer = new Importer(store, alerts, {
   currentScenario,
 });
 new PayloadPanel(store, importer, { currentScenario }, alerts);
+new PlanSettingsPanel(store);
 new ProjectFiles(store, alerts, SCENARIO_IDS, (f) => void importer.import(f));
 const poseEditor = new PoseEditor(viewport, store, planner, {
   showWorking: (m) => { if (loaded) player.replaceMotion(m, loaded.info.character); },
@@ -276,6 +278,17 @@ const exportButtons = [...byId<HTMLDivElement>('exports').querySelectorAll<HTMLB
 function setExportsEnabled(on: boolean) {
   for (const b of exportButtons) b.disabled = !on;
 }
+const glbButton = exportButtons.find((b) => b.dataset.format === 'glb');
+const glbTitle = glbButton?.title ?? '';
+/** The GLB button's tooltip names the character it exports (see `exportGlb`). */
+function describeGlbExport() {
+  const skin = lastPlan ? player.skinFor(lastPlan.character) : null;
+  if (glbButton) {
+    glbButton.title = skin
+      ? `Download the planned motion as an animated glTF (GLB) of your own character's skinned mesh (${skin.label})`
+      : glbTitle;
+  }
+}
 
 /** Shows a planned motion (the final one) with the other phases as ghosts. */
 function showPlan(r: PlanResult) {
@@ -284,6 +297,7 @@ function showPlan(r: PlanResult) {
   shown = 'plan';
   lastPlan = r;
   setExportsEnabled(true);
+  describeGlbExport();
   showPlanButton.disabled = false;
   poseEditor.setShown(null);
 }
@@ -324,7 +338,10 @@ function attachSkin(p: Project, i: LoadedScenario) {
     return;
   }
   SkinnedCharacter.fromFile(file.bytes, file.name, i.character).then(
-    (s) => { if (loaded?.info === i) player.setSkin(s); else s.dispose(); },
+    (s) => {
+      if (loaded?.info === i) player.setSkin(s); else s.dispose();
+      describeGlbExport();
+    },
     (e) => {
       player.setSkin(null);
       showNotice(`${message(e)}; the character is drawn as its capsules`, 'skin-failed');
@@ -520,11 +537,27 @@ cancelButton.onclick = () => {
 };
 
 // ---- export ---------------------------------------------------------------------------------
+/**
+ * The GLB of the last plan: when the user's own glTF character is what is drawn for it, that
+ * file's skinned mesh animated by the final motion (`export/skinnedGlb.ts`, loaded on demand);
+ * otherwise the planner's capsule character.
+ */
+async function exportGlb(): Promise<ExportFile> {
+  const skin = lastPlan ? player.skinFor(lastPlan.character) : null;
+  if (!lastPlan || !skin) return planner.exportFile('glb');
+  const { skinnedGlb } = await import('./export/skinnedGlb');
+  const p = store.project;
+  const scenarioName = String((p.scenario === CUSTOM_SCENARIO ? p.custom?.scenario.name : undefined) ?? p.scenario);
+  const bytes = await skinnedGlb(skin.exportSource(), lastPlan.motions.final, scenarioName);
+  const safe = (s: string) => s.replace(/[^\w.-]+/g, '_');
+  return { name: `poise-${safe(scenarioName)}-${safe(skin.label)}.glb`, mime: 'model/gltf-binary', bytes };
+}
+
 for (const b of exportButtons) {
   b.onclick = async () => {
     const format = b.dataset.format as ExportFormat;
     try {
-      const f = await planner.exportFile(format);
+      const f = format === 'glb' ? await exportGlb() : await planner.exportFile(format);
       const url = URL.createObjectURL(new Blob([f.bytes as BlobPart], { type: f.mime }));
       const a = el('a', { href: url, download: f.name });
       document.body.append(a);

@@ -124,6 +124,11 @@ export class Player {
     this.applySkin();
   }
 
+  /** The user's glTF character when it is the one drawn for `c`'s motions (null: capsules). */
+  skinFor(c: CharacterInfo): SkinnedCharacter | null {
+    return this.skin?.fits(c) ? this.skin : null;
+  }
+
   /** Whether the shown character is drawn with the user's glTF mesh. */
   get skinned(): boolean { return !!this.skin?.object.visible; }
 
