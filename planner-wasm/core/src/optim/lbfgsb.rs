@@ -63,7 +63,10 @@ pub struct LbfgsbReport {
 
 /// Minimises `f` over the box [lower, upper] starting from `x` (projected into the box first).
 /// `f(x, grad)` returns the cost and writes its gradient. `observe(iteration, cost)` is called
-/// after every iteration; returning `Break` stops the run.
+/// after every iteration; returning `Break` stops the run. `interrupted()` is asked before every
+/// evaluation of a line search: true stops the run at once (`Stop::Interrupted`) with `x` the
+/// last accepted iterate, so a cancel waits for one evaluation, not for a whole iteration (the
+/// first one's line search can take a dozen).
 pub fn minimize(
     x: &mut [f64],
     lower: &[f64],
@@ -71,6 +74,7 @@ pub fn minimize(
     settings: &LbfgsbSettings,
     mut f: impl FnMut(&[f64], &mut [f64]) -> f64,
     mut observe: impl FnMut(usize, f64) -> ControlFlow<()>,
+    interrupted: impl Fn() -> bool,
 ) -> LbfgsbReport {
     let n = x.len();
     debug_assert!(lower.len() == n && upper.len() == n);
@@ -152,6 +156,9 @@ pub fn minimize(
         let mut accepted = false;
         let mut cost_new = cost;
         for _ in 0..30 {
+            if interrupted() {
+                return report(cost, iter, evaluations, Stop::Interrupted);
+            }
             for i in 0..n {
                 x_new[i] = (x[i] + step * d[i]).clamp(lower[i], upper[i]);
             }
@@ -245,6 +252,7 @@ fn axpy_free(alpha: f64, x: &[f64], y: &mut [f64], mask: &[f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::cell::Cell;
 
     fn rosenbrock(x: &[f64], g: &mut [f64]) -> f64 {
         let mut f = 0.0;
@@ -288,9 +296,15 @@ mod tests {
             max_iterations: 500,
             ..Default::default()
         };
-        let r = minimize(&mut x, &lo, &hi, &s, rosenbrock, |_, _| {
-            ControlFlow::Continue(())
-        });
+        let r = minimize(
+            &mut x,
+            &lo,
+            &hi,
+            &s,
+            rosenbrock,
+            |_, _| ControlFlow::Continue(()),
+            || false,
+        );
         assert_eq!(r.stop, Stop::Converged, "{r:?}");
         assert!(x.iter().all(|v| (v - 1.0).abs() < 1e-5), "{x:?}");
     }
@@ -304,9 +318,15 @@ mod tests {
             max_iterations: 500,
             ..Default::default()
         };
-        let r = minimize(&mut x, &lo, &hi, &s, rosenbrock, |_, _| {
-            ControlFlow::Continue(())
-        });
+        let r = minimize(
+            &mut x,
+            &lo,
+            &hi,
+            &s,
+            rosenbrock,
+            |_, _| ControlFlow::Continue(()),
+            || false,
+        );
         assert!(matches!(r.stop, Stop::Converged | Stop::Stalled), "{r:?}");
         assert!(
             (x[0] - 0.5).abs() < 1e-9 && (x[1] - 0.25).abs() < 1e-5,
@@ -334,6 +354,7 @@ mod tests {
                     ControlFlow::Continue(())
                 }
             },
+            || false,
         );
         assert_eq!((r.stop, r.iterations), (Stop::Interrupted, 3));
         let mut x = vec![0.0];
@@ -347,7 +368,44 @@ mod tests {
                 1.0
             },
             |_, _| ControlFlow::Continue(()),
+            || false,
         );
         assert_eq!(r.stop, Stop::NotFinite);
+    }
+
+    #[test]
+    fn an_interrupt_stops_inside_the_line_search_at_the_last_accepted_iterate() {
+        // Interrupted before the fifth evaluation: the run stops there, in whatever iteration
+        // it is, leaving x at the iterate whose cost the report gives.
+        let evaluations = Cell::new(0usize);
+        let mut x = vec![-1.2, 1.0, -0.5, 0.8];
+        let (lo, hi) = (vec![-5.0; 4], vec![5.0; 4]);
+        let r = minimize(
+            &mut x,
+            &lo,
+            &hi,
+            &LbfgsbSettings::default(),
+            |x, g| {
+                evaluations.set(evaluations.get() + 1);
+                rosenbrock(x, g)
+            },
+            |_, _| ControlFlow::Continue(()),
+            || evaluations.get() >= 5,
+        );
+        assert_eq!(
+            (r.stop, r.evaluations, evaluations.get()),
+            (Stop::Interrupted, 5, 5),
+            "{r:?}"
+        );
+        let mut g = [0.0; 4];
+        assert_eq!(
+            rosenbrock(&x, &mut g),
+            r.cost,
+            "x is the iterate the report's cost is of"
+        );
+        assert!(
+            r.cost < rosenbrock(&[-1.2, 1.0, -0.5, 0.8], &mut g),
+            "it had made progress"
+        );
     }
 }

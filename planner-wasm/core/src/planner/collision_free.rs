@@ -392,6 +392,7 @@ fn solve_segment(
                     ControlFlow::Continue(())
                 }
             },
+            || control.should_stop(),
         );
         let (cost, deepest, judged) = objective.cost(&x, None, &mut w);
         (x, cost, judged, rep.iterations, deepest)

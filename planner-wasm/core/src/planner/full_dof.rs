@@ -1049,6 +1049,7 @@ pub fn full_dof(
                 ControlFlow::Continue(())
             }
         },
+        || control.should_stop(),
     );
     x.iter_mut().zip(&scale).for_each(|(v, s)| *v *= s);
     let mut trajectory = initial.clone();

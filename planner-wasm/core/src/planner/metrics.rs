@@ -13,6 +13,7 @@ use crate::algorithm::{balance_residual, forward_kinematics, ContactForce};
 use crate::collision::SelfCollisionPairs;
 use crate::data::Data;
 use crate::model::Model;
+use crate::parallel::par_map_init;
 use crate::planner::collision_cost::{CollisionCost, CollisionWorkspace};
 use crate::planner::contact_forces::{
     solve_contact_forces, ContactPoint, ForceSettings, ForceWorkspace,
@@ -109,19 +110,78 @@ pub struct MetricsProblem<'a> {
     pub friction: f64,
 }
 
-/// Measures `traj` at `times`; returns the metrics and the contacts of each frame.
+/// One frame's entries of [`FrameMetrics`].
+struct FrameRow {
+    penetration: f64,
+    self_penetration: f64,
+    force_residual_pct: f64,
+    moment_residual: f64,
+    cone: usize,
+    pull: usize,
+    slip: f64,
+    limit_violations: usize,
+    limit_excess: f64,
+    torque_violations: usize,
+    torque_cost: f64,
+}
+
+/// Scratch of one thread's frames.
+struct Workspace {
+    data: Data,
+    col: CollisionWorkspace,
+    forces: ForceWorkspace,
+    contacts: Vec<ContactForce>,
+}
+
+/// Measures `traj` at `times`; returns the metrics and the contacts of each frame. Frames are
+/// measured in parallel, each on its own (a frame's numbers do not depend on the others or on
+/// the thread count).
 pub fn measure(
     p: &MetricsProblem,
     traj: &Trajectory,
     times: &[f64],
     forces: ForceSource,
 ) -> (FrameMetrics, SummaryMetrics, Vec<FrameContacts>) {
+    let rows = par_map_init(
+        times,
+        || Workspace {
+            data: Data::new(p.model),
+            col: CollisionWorkspace::default(),
+            forces: ForceWorkspace::default(),
+            contacts: vec![],
+        },
+        |w, &t| measure_frame(p, traj, t, &forces, w),
+    );
+    let mut m = FrameMetrics::default();
+    let mut frames = Vec::with_capacity(times.len());
+    for (r, fc) in rows {
+        m.penetration_m.push(r.penetration);
+        m.self_penetration_m.push(r.self_penetration);
+        m.force_residual_pct_weight.push(r.force_residual_pct);
+        m.moment_residual_nm.push(r.moment_residual);
+        m.friction_cone_violations.push(r.cone);
+        m.pull_violations.push(r.pull);
+        m.contact_slip_m.push(r.slip);
+        m.joint_limit_violations.push(r.limit_violations);
+        m.joint_limit_excess.push(r.limit_excess);
+        m.torque_limit_violations.push(r.torque_violations);
+        m.torque_cost.push(r.torque_cost);
+        frames.push(fc);
+    }
+    let summary = summarize(p.model, &m);
+    (m, summary, frames)
+}
+
+/// The metrics and contacts of the frame at time `t`.
+fn measure_frame(
+    p: &MetricsProblem,
+    traj: &Trajectory,
+    t: f64,
+    forces: &ForceSource,
+    w: &mut Workspace,
+) -> (FrameRow, FrameContacts) {
     let model = p.model;
-    let nv = model.nv();
     let weight = model.total_mass() * model.gravity.length();
-    let mut data = Data::new(model);
-    let mut col_ws = CollisionWorkspace::default();
-    let mut fws = ForceWorkspace::default();
     let col = CollisionCost {
         model,
         scene: p.scene,
@@ -129,110 +189,107 @@ pub fn measure(
         margin: 0.0,
         self_weight: 1.0,
     };
-    let mut m = FrameMetrics::default();
-    let mut frames = Vec::with_capacity(times.len());
-    let mut contacts = vec![];
-    for &t in times {
-        let s = traj.eval(t);
-        let (k, u) = traj.locate(t);
-        forward_kinematics(model, &mut data, &s.q);
-        let held = &p.held[k];
-        let mut fc = FrameContacts {
-            positions: p
-                .points
+    let data = &mut w.data;
+    let s = traj.eval(t);
+    let (k, u) = traj.locate(t);
+    forward_kinematics(model, data, &s.q);
+    let held = &p.held[k];
+    let mut fc = FrameContacts {
+        positions: p
+            .points
+            .iter()
+            .map(|bp| data.omi[bp.joint].transform_point3(bp.local))
+            .collect(),
+        forces: vec![DVec3::ZERO; p.points.len()],
+        active: vec![false; p.points.len()],
+        normals: vec![DVec3::ZERO; p.points.len()],
+        grips: vec![false; p.points.len()],
+    };
+    let fs: Vec<DVec3> = match forces {
+        ForceSource::Planned(ft) => ft.at(k, u).collect(),
+        ForceSource::BestPerFrame => {
+            let r0 = balance_residual(model, data, &s.q, &s.qd, &s.qdd, &[]);
+            let pts: Vec<ContactPoint> = held
                 .iter()
-                .map(|bp| data.omi[bp.joint].transform_point3(bp.local))
-                .collect(),
-            forces: vec![DVec3::ZERO; p.points.len()],
-            active: vec![false; p.points.len()],
-            normals: vec![DVec3::ZERO; p.points.len()],
-            grips: vec![false; p.points.len()],
-        };
-        let fs: Vec<DVec3> = match &forces {
-            ForceSource::Planned(ft) => ft.at(k, u).collect(),
-            ForceSource::BestPerFrame => {
-                let r0 = balance_residual(model, &mut data, &s.q, &s.qd, &s.qdd, &[]);
-                let pts: Vec<ContactPoint> = held
-                    .iter()
-                    .map(|h| ContactPoint {
-                        position: fc.positions[h.point],
-                        normal: h.normal,
-                        friction: p.friction,
-                        grip: h.grip,
-                    })
-                    .collect();
-                solve_contact_forces(
-                    &pts,
-                    data.com,
-                    -r0.linear,
-                    -r0.angular,
-                    weight,
-                    &ForceSettings::default(),
-                    &mut fws,
-                )
-                .forces
-            }
-        };
-        contacts.clear();
-        let (mut cone, mut pull, mut slip) = (0, 0, 0.0f64);
-        for (h, f) in held.iter().zip(&fs) {
-            let bp = p.points[h.point];
-            contacts.push(ContactForce {
-                joint: bp.joint,
-                point: bp.local,
-                force: *f,
-            });
-            fc.forces[h.point] = *f;
-            fc.active[h.point] = true;
-            fc.normals[h.point] = h.normal;
-            fc.grips[h.point] = h.grip;
-            let fnormal = f.dot(h.normal);
-            let ft = (*f - h.normal * fnormal).length();
-            if h.grip {
-                // A grip may pull and shear: no cone to leave.
-            } else if fnormal < -CONE_TOLERANCE * weight {
-                pull += 1;
-            } else if ft > p.friction * fnormal.max(0.0) + CONE_TOLERANCE * weight {
-                cone += 1;
-            }
-            slip = slip.max(fc.positions[h.point].distance(h.target));
+                .map(|h| ContactPoint {
+                    position: fc.positions[h.point],
+                    normal: h.normal,
+                    friction: p.friction,
+                    grip: h.grip,
+                })
+                .collect();
+            solve_contact_forces(
+                &pts,
+                data.com,
+                -r0.linear,
+                -r0.angular,
+                weight,
+                &ForceSettings::default(),
+                &mut w.forces,
+            )
+            .forces
         }
-        let r = balance_residual(model, &mut data, &s.q, &s.qd, &s.qdd, &contacts);
-        let (mut tcost, mut tviol) = (0.0, 0);
-        for (j, joint) in model.joints.iter().enumerate() {
-            if joint.actuated {
-                let tau = data.tau[j];
-                tcost += tau * tau;
-                if tau.abs() > joint.limits.effort * (1.0 + 1e-9) {
-                    tviol += 1;
-                }
-            }
+    };
+    let contacts = &mut w.contacts;
+    contacts.clear();
+    let (mut cone, mut pull, mut slip) = (0, 0, 0.0f64);
+    for (h, f) in held.iter().zip(&fs) {
+        let bp = p.points[h.point];
+        contacts.push(ContactForce {
+            joint: bp.joint,
+            point: bp.local,
+            force: *f,
+        });
+        fc.forces[h.point] = *f;
+        fc.active[h.point] = true;
+        fc.normals[h.point] = h.normal;
+        fc.grips[h.point] = h.grip;
+        let fnormal = f.dot(h.normal);
+        let ft = (*f - h.normal * fnormal).length();
+        if h.grip {
+            // A grip may pull and shear: no cone to leave.
+        } else if fnormal < -CONE_TOLERANCE * weight {
+            pull += 1;
+        } else if ft > p.friction * fnormal.max(0.0) + CONE_TOLERANCE * weight {
+            cone += 1;
         }
-        let excess: Vec<f64> = (0..nv)
-            .map(|j| {
-                let l = &model.joints[j].limits;
-                (l.lower - s.q[j]).max(s.q[j] - l.upper).max(0.0)
-            })
-            .collect();
-        let rc = col.evaluate(&data, &p.skip_scene[k], &mut col_ws, None);
-        m.penetration_m.push(rc.scene_penetration);
-        m.self_penetration_m.push(rc.self_penetration);
-        m.force_residual_pct_weight
-            .push(100.0 * r.linear.length() / weight);
-        m.moment_residual_nm.push(r.angular.length());
-        m.friction_cone_violations.push(cone);
-        m.pull_violations.push(pull);
-        m.contact_slip_m.push(slip);
-        m.joint_limit_violations
-            .push(excess.iter().filter(|&&e| e > 1e-9).count());
-        m.joint_limit_excess
-            .push(excess.iter().copied().fold(0.0, f64::max));
-        m.torque_limit_violations.push(tviol);
-        m.torque_cost.push(tcost);
-        frames.push(fc);
+        slip = slip.max(fc.positions[h.point].distance(h.target));
     }
-    let summary = summarize(model, &m);
-    (m, summary, frames)
+    let r = balance_residual(model, data, &s.q, &s.qd, &s.qdd, contacts);
+    let (mut tcost, mut tviol) = (0.0, 0);
+    for (j, joint) in model.joints.iter().enumerate() {
+        if joint.actuated {
+            let tau = data.tau[j];
+            tcost += tau * tau;
+            if tau.abs() > joint.limits.effort * (1.0 + 1e-9) {
+                tviol += 1;
+            }
+        }
+    }
+    let (mut limit_violations, mut limit_excess) = (0, 0.0f64);
+    for (j, joint) in model.joints.iter().enumerate() {
+        let l = &joint.limits;
+        let e = (l.lower - s.q[j]).max(s.q[j] - l.upper).max(0.0);
+        if e > 1e-9 {
+            limit_violations += 1;
+        }
+        limit_excess = limit_excess.max(e);
+    }
+    let rc = col.evaluate(data, &p.skip_scene[k], &mut w.col, None);
+    let row = FrameRow {
+        penetration: rc.scene_penetration,
+        self_penetration: rc.self_penetration,
+        force_residual_pct: 100.0 * r.linear.length() / weight,
+        moment_residual: r.angular.length(),
+        cone,
+        pull,
+        slip,
+        limit_violations,
+        limit_excess,
+        torque_violations: tviol,
+        torque_cost: tcost,
+    };
+    (row, fc)
 }
 
 fn summarize(model: &Model, m: &FrameMetrics) -> SummaryMetrics {
