@@ -265,7 +265,7 @@ test('the whole climb scenario (481 frames) plans to the end in the threaded bui
   await page.screenshot({ path: testInfo.outputPath('climb-planned.png') });
 });
 
-test('the worker warms each scenario up once, and a plan clicked during a warm-up waits for it and plans to the end', async ({ page }) => {
+test('the worker warms the module up once, and a plan clicked during the warm-up waits for it and plans to the end', async ({ page }) => {
   test.setTimeout(120_000);
   await openApp(page);
   // The planner's worker is the one whose global scope carries the warm-up log (the rayon pool's are not).
@@ -279,24 +279,19 @@ test('the worker warms each scenario up once, and a plan clicked during a warm-u
   await expect.poll(async () => (await plannerWorker()) !== null, { timeout: 10_000 }).toBe(true);
   const worker = (await plannerWorker())!;
   const warmUps = () => worker.evaluate(() => (globalThis as unknown as { poiseWarmUps: WarmUps }).poiseWarmUps);
-  await expect.poll(warmUps, { timeout: 15_000 }).toEqual({ files: ['walk.json'], running: false });
-
-  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('climb');
-  await expect.poll(() => poise(page).get('loadedScenario'), { timeout: 30_000 }).toBe('climb');
-  // Climb's own warm-up starts a second after it loads (its scene is a mesh, walk's a half-space);
-  // click Plan while it runs.
-  await expect.poll(warmUps, { timeout: 15_000, intervals: [10] }).toEqual({ files: ['walk.json', 'climb.json'], running: true });
+  // Walk's warm-up starts a second after walk loads: click Plan while it runs.
+  await expect.poll(warmUps, { timeout: 15_000, intervals: [5] }).toEqual({ files: ['walk.json'], running: true });
   const plan = await planToEnd(page);
   expect(plan.cancelled).toBe(false);
-  expect(plan.frames).toBe(481);
+  expect(plan.frames).toBe(64);
   expect(plan.report.phase3.iterations).toBeGreaterThan(3); // the user's plan, not the warm-up's 3 iterations
   expect((await warmUps()).running).toBe(false);
 
-  // Back to walk: it was warmed up already, so no second warm-up runs.
-  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('walk');
-  await expect.poll(() => poise(page).get('loadedScenario'), { timeout: 30_000 }).toBe('walk');
+  // Another scenario is not warmed up again.
+  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('climb');
+  await expect.poll(() => poise(page).get('loadedScenario'), { timeout: 30_000 }).toBe('climb');
   await page.waitForTimeout(1500);
-  expect(await warmUps()).toEqual({ files: ['walk.json', 'climb.json'], running: false });
+  expect(await warmUps()).toEqual({ files: ['walk.json'], running: false });
 });
 
 test('planner settings reach the plan (friction, iterations, seed); a value out of range is named and changes nothing; undo', async ({ page }) => {

@@ -2,7 +2,7 @@
 // truck in the browser at most 10 ms per frame). Serves the production build in dist/ with
 // `vite preview`; for each run a fresh page (a fresh module, so V8 compiles it anew) opens the app,
 // picks the scenario, waits --wait seconds after it has loaded (0: clicks at once, as an impatient
-// user; the worker warms a scenario up a second after it loads), clicks Plan and reads the plan's
+// user), clicks Plan and reads the plan's
 // time from the page (`poise.lastPlan.elapsedMs`, the worker's time from request to result).
 // Prints the table and writes JSON. Builds nothing: run `npm run build` first. Usage:
 //   node scripts/bench-first-plan.mjs [--scenario truck] [--wait 0,3] [--runs 3] [--port 4194]

@@ -202,30 +202,30 @@ const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
  * V8 runs a wasm function on its baseline compiler until it has run long enough to be optimised,
  * and a function entered once per plan (a phase's loop) stays on that code for the whole plan, so
  * a page's first plan ran up to a third slower than the next (truck 10.9 against 8.0 ms/frame).
- * A second after a scenario loads for the first time, a plan of it with three iterations per
- * phase, in a session of its own whose result is dropped, gets those functions optimised before
- * the user's first plan of it. Each scenario gets its own: the code that runs depends on the scene
- * (a flat ground is a half-space; truck's and climb's walls are triangle meshes, whose queries the
- * default scenario never enters). Threaded build only (the single-threaded one would hold the
- * worker while it runs); a plan request cancels it and waits for it first.
+ * A second after the first scenario loads, a plan of it with three iterations per phase, in a
+ * session of its own whose result is dropped, gets those functions optimised before the user's
+ * first plan. Once per worker: a warm-up of each scenario as it loads (truck's and climb's mesh
+ * scenes run collision code the default's half-space does not) was tried and measured no faster
+ * (truck's first plan through the Plan button, clicked at once or 3 s after it loaded: 34–38
+ * against 35–40 ms/frame, three fresh pages each, 2026-12-17). Threaded build only (the
+ * single-threaded one would hold the worker while it runs); a plan request cancels it and waits
+ * for it first.
  */
 const WARM_UP_PARAMS = JSON.stringify({ full_dof: { max_iterations: 3 }, collision_free: { max_iterations: 3, restarts: 1 } });
 const WARM_UP_DELAY_MS = 1000;
 /** A warm-up gives up after this long (a module that broke meanwhile never says "done"). */
 const WARM_UP_LIMIT_MS = 10_000;
 let warmUp: { s: WasmSession; done: Promise<void> } | null = null;
-/** The scenarios (their JSON) warmed up, or being warmed up, in this worker. */
-const warmedUp = new Set<string>();
-/** What the e2e tests read (in the worker's global scope): the files warmed up, in order, and whether one runs now. */
+let warmUpScheduled = false;
+/** What the e2e tests read (in the worker's global scope): the file warmed up, and whether its warm-up runs now. */
 const warmUpLog = { files: [] as string[], running: false };
 (globalThis as { poiseWarmUps?: typeof warmUpLog }).poiseWarmUps = warmUpLog;
 
 function scheduleWarmUp(wasm: WasmModule, json: string, file: string, paths: string[], blobs: Uint8Array[]) {
-  if (warmedUp.has(json) || !wasm.hasThreads()) return;
+  if (warmUpScheduled || !wasm.hasThreads()) return;
+  warmUpScheduled = true;
   setTimeout(() => {
-    // A plan running or a warm-up still going: this scenario is warmed up when it loads again.
-    if (planning !== null || warmUp || warmedUp.has(json)) return;
-    warmedUp.add(json);
+    if (planning !== null) return;
     let made: WasmSession | undefined;
     try {
       made = new wasm.Session(json, file, paths, blobs);
