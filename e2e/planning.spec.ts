@@ -308,15 +308,21 @@ test('planner settings reach the plan (friction, iterations, seed); a value out 
   await expect(page.getByRole('alert').filter({ hasText: 'Friction' })).toHaveText("Friction must be between 0.05 and 2, got 5; the project keeps the scenario's value.");
   await expect(friction).toHaveAttribute('aria-invalid', 'true');
   expect(await settings()).toEqual({});
+  // Another field's edit leaves the one being corrected as the user typed it, with its message.
+  await iterations.fill('20');
+  await iterations.press('Tab');
+  expect(await settings()).toEqual({ iterations: 20 });
+  await expect(friction).toHaveValue('5');
+  await expect(friction).toHaveAttribute('aria-invalid', 'true');
+  await expect(page.getByRole('alert').filter({ hasText: 'Friction' })).toBeVisible();
 
   await friction.fill('0.3');
   await friction.press('Tab');
-  await iterations.fill('20');
-  await iterations.press('Tab');
+  await expect(page.getByRole('alert').filter({ hasText: 'Friction' })).toHaveCount(0);
   await seed.fill('7');
   await seed.press('Tab');
   await page.getByRole('combobox', { name: 'At key poses' }).selectOption('zero');
-  expect(await settings()).toEqual({ friction: 0.3, iterations: 20, seed: 7, keyVelocities: 'zero' });
+  expect(await settings()).toEqual({ iterations: 20, friction: 0.3, seed: 7, keyVelocities: 'zero' });
   await expect(friction).not.toHaveAttribute('aria-invalid', 'true');
 
   const plan = await planToEnd(page);

@@ -37,8 +37,10 @@ export class PlanSettingsPanel {
       const next = v === '' ? undefined : (v as KeyVelocities);
       if (next !== store.project.settings.keyVelocities) store.run(setSetting(store.project, 'keyVelocities', next, 'key-pose velocities'));
     };
-    store.subscribe((_, change) => { if (change.projectChanged) this.render(); });
-    this.render();
+    // An undo, a redo or another project shows what the project holds; another edit leaves a
+    // field the user is still correcting (marked invalid) as it is.
+    store.subscribe((_, change) => { if (change.projectChanged) this.render(change.kind !== 'do'); });
+    this.render(true);
   }
 
   /** A field was changed: the setting takes its value, or the message says what is wrong with it. */
@@ -58,7 +60,7 @@ export class PlanSettingsPanel {
       value = c.value;
     }
     input.removeAttribute('aria-invalid');
-    this.error.textContent = '';
+    if (![...this.inputs.values()].some((i) => i.getAttribute('aria-invalid') === 'true')) this.error.textContent = '';
     if (value !== this.store.project.settings[key]) this.store.run(setSetting(this.store.project, key, value, name));
   }
 
@@ -67,16 +69,17 @@ export class PlanSettingsPanel {
     this.error.textContent = `${message}; the project keeps ${this.store.project.settings[key] ?? "the scenario's value"}.`;
   }
 
-  /** Shows the project's settings (after an edit, an undo, a project opened). */
-  private render() {
+  /** Shows the project's settings; `all`: also over fields marked invalid (and their message). */
+  private render(all: boolean) {
     const s = this.store.project.settings;
     for (const [key, input] of this.inputs) {
+      if (!all && input.getAttribute('aria-invalid') === 'true') continue;
       const v = s[key];
       input.value = v === undefined ? '' : String(v);
       input.removeAttribute('aria-invalid');
     }
     this.velocities.value = s.keyVelocities ?? '';
-    this.error.textContent = '';
+    if (all) this.error.textContent = '';
   }
 }
 
