@@ -254,6 +254,24 @@ mod tests {
     use super::*;
     use std::cell::Cell;
 
+    /// Rosenbrock from `x`, nothing observed, never interrupted.
+    fn minimize_rosenbrock(
+        x: &mut [f64],
+        lo: &[f64],
+        hi: &[f64],
+        s: &LbfgsbSettings,
+    ) -> LbfgsbReport {
+        minimize(
+            x,
+            lo,
+            hi,
+            s,
+            rosenbrock,
+            |_, _| ControlFlow::Continue(()),
+            || false,
+        )
+    }
+
     fn rosenbrock(x: &[f64], g: &mut [f64]) -> f64 {
         let mut f = 0.0;
         g.iter_mut().for_each(|v| *v = 0.0);
@@ -296,15 +314,7 @@ mod tests {
             max_iterations: 500,
             ..Default::default()
         };
-        let r = minimize(
-            &mut x,
-            &lo,
-            &hi,
-            &s,
-            rosenbrock,
-            |_, _| ControlFlow::Continue(()),
-            || false,
-        );
+        let r = minimize_rosenbrock(&mut x, &lo, &hi, &s);
         assert_eq!(r.stop, Stop::Converged, "{r:?}");
         assert!(x.iter().all(|v| (v - 1.0).abs() < 1e-5), "{x:?}");
     }
@@ -318,15 +328,7 @@ mod tests {
             max_iterations: 500,
             ..Default::default()
         };
-        let r = minimize(
-            &mut x,
-            &lo,
-            &hi,
-            &s,
-            rosenbrock,
-            |_, _| ControlFlow::Continue(()),
-            || false,
-        );
+        let r = minimize_rosenbrock(&mut x, &lo, &hi, &s);
         assert!(matches!(r.stop, Stop::Converged | Stop::Stalled), "{r:?}");
         assert!(
             (x[0] - 0.5).abs() < 1e-9 && (x[1] - 0.25).abs() < 1e-5,
