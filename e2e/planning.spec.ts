@@ -216,8 +216,9 @@ for (const isolated of [true, false]) {
     const t0 = Date.now();
     await page.getByRole('button', { name: 'Cancel' }).click();
     // Far sooner than the plan would have ended (climb takes 10–25 s here): a cancel that waited
-    // for the plan would fail. How soon is timed, not asserted (0.9–1.2 s on a slow 2-core guest,
-    // most of it the final snapshots' metrics and drawing the result).
+    // for the plan would fail. How soon is timed, not asserted: on a slow 2-core guest 0.6 s when
+    // the cancel lands in phase 2 (its collision-free snapshot is measured then), 0.3 s in phase 3
+    // (a third of it copying and drawing the result).
     await expect(status(page)).toHaveAttribute('data-notice', 'cancelled', { timeout: 5000 });
     const stopMs = Date.now() - t0;
     console.log(`cancel (${isolated ? 'threads' : 'single'}): ${stopMs} ms from the click to the cancelled notice`);

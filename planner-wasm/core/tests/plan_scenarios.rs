@@ -249,6 +249,11 @@ fn a_warm_re_plan_after_a_local_edit_changes_only_the_segments_it_touches() {
                 a.q, b.q,
                 "frame {i} at {t:.3} s is outside the edit and moved"
             );
+            // Its contact forces are the first plan's too (phase 3 held them there).
+            assert_eq!(
+                first.final_.contacts[i].forces, second.final_.contacts[i].forces,
+                "frame {i} at {t:.3} s is outside the edit and its forces changed"
+            );
             same += 1;
         } else if a.q != b.q {
             changed_inside += 1;

@@ -189,6 +189,45 @@ fn ten_thousand_frames_end_within_the_budget() {
 }
 
 #[test]
+fn a_cancel_before_phase_3_keeps_the_collision_free_motion() {
+    // The cancel comes as phase 2 reports its (only) segment: phase 3 must not start (its set-up
+    // alone would outlast the cancel), and the result is the collision-free motion, flagged.
+    let sc = walk();
+    let params = sc.spec.params.clone();
+    let t0 = Instant::now();
+    let cancel = AtomicBool::new(false);
+    let now = move || t0.elapsed().as_secs_f64() * 1e3;
+    let progress = |p: Progress| {
+        if p.phase == "phase2" {
+            cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    };
+    let control = Control {
+        now: &now,
+        deadline_ms: f64::INFINITY,
+        cancel: &cancel,
+        progress: &progress,
+    };
+    let out = plan_scenario(&sc, &params, &control).unwrap().output;
+    assert!(out.cancelled);
+    assert_eq!(out.phase3_iterations, 0);
+    assert_eq!(out.phase3_stop, "Interrupted");
+    assert_eq!(out.phase3, Default::default(), "phase 3 evaluated its cost");
+    assert_eq!(out.final_.summary, out.collision_free.summary);
+    assert_eq!(out.final_.trajectory.q, out.collision_free.trajectory.q);
+    let last = out.times.len() - 1;
+    assert_eq!(
+        out.samples[last].q,
+        out.collision_free.trajectory.eval(out.times[last]).q
+    );
+    // The plain run does go through phase 3 and ends elsewhere.
+    let (full, _) = plan(&sc, &params);
+    let full = full.unwrap().output;
+    assert!(full.phase3_iterations > 0);
+    assert_ne!(full.final_.trajectory.q, full.collision_free.trajectory.q);
+}
+
+#[test]
 fn nan_in_a_pose_is_an_error_naming_the_pose() {
     let mut sc = walk();
     sc.poses[1].q[7] = f64::NAN;

@@ -198,6 +198,18 @@ function postProgress(id: number, p: PollState, started: number) {
 
 const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
 
+/** Between two polls of a running plan; after a cancel, the plan returns within tens of ms. */
+const POLL_MS = 50, POLL_AFTER_CANCEL_MS = 5;
+let pollMs = POLL_MS;
+/** Ends the current pause between two polls at once (set while a plan pauses). */
+let wakePoll: (() => void) | null = null;
+function pollPause(): Promise<void> {
+  return new Promise((resolve) => {
+    const t = setTimeout(resolve, pollMs);
+    wakePoll = () => { clearTimeout(t); resolve(); };
+  });
+}
+
 /**
  * V8 runs a wasm function on its baseline compiler until it has run long enough to be optimised,
  * and a function entered once per plan (a phase's loop) stays on that code for the whole plan, so
@@ -286,7 +298,7 @@ async function plan(id: number, name: string, project: Project, params?: Record<
         break;
       }
       postProgress(id, p, started);
-      await sleep(50);
+      await pollPause();
     }
     const report = JSON.parse(s.finish()) as PlanReport;
     const elapsedMs = performance.now() - started;
@@ -304,6 +316,8 @@ async function plan(id: number, name: string, project: Project, params?: Record<
     };
   } finally {
     planning = null;
+    pollMs = POLL_MS;
+    wakePoll = null;
     delete g.poiseProgress;
   }
 }
@@ -341,6 +355,8 @@ async function handle(req: Request): Promise<unknown> {
     case 'cancel':
       if (planning === null || !session) return { cancelled: false };
       session.s.cancel();
+      pollMs = POLL_AFTER_CANCEL_MS;
+      wakePoll?.();
       return { cancelled: true };
     case 'export':
       return exportFile(req.format);

@@ -357,7 +357,8 @@ fn solve_segment(
         iterations: 0,
         collision_free: before <= settings.tolerance,
     };
-    if before_judged <= settings.tolerance || objective.vars.is_empty() {
+    // A segment reached after a cancel (or the end of the time budget) keeps its initial motion.
+    if before_judged <= settings.tolerance || objective.vars.is_empty() || control.should_stop() {
         return (initial.clone(), report);
     }
     let (lower, upper) = bounds(model, &objective.vars);

@@ -6,9 +6,10 @@
 use glam::DQuat;
 use serde_json::{json, Value};
 
-use crate::algorithm::{center_of_mass, forward_kinematics};
+use crate::algorithm::center_of_mass;
 use crate::data::Data;
 use crate::model::Model;
+use crate::parallel::par_map_init;
 use crate::planner::metrics::FrameContacts;
 use crate::planner::plan::{PlanOutput, Snapshot};
 use crate::scene::{PartKind, PieceShape, Scene};
@@ -22,25 +23,33 @@ pub struct DisplayFrames {
     pub com: Vec<f64>,
 }
 
-/// Body poses and centres of mass of `qs` (each of length nv).
-pub fn display_frames<'a>(model: &Model, qs: impl IntoIterator<Item = &'a [f64]>) -> DisplayFrames {
-    let mut data = Data::new(model);
+/// Body poses and centres of mass of `qs` (each of length nv), frames in parallel.
+pub fn display_frames(model: &Model, qs: &[Vec<f64>]) -> DisplayFrames {
+    let rows = par_map_init(
+        qs,
+        || Data::new(model),
+        |data, q| {
+            // The centre of mass places every body on its way (`data.omi`).
+            let c = center_of_mass(model, data, q);
+            let mut poses = Vec::with_capacity(data.omi.len() * 7);
+            for pose in &data.omi {
+                let r = DQuat::from_mat3(&pose.matrix3).normalize();
+                poses.extend([
+                    pose.translation.x,
+                    pose.translation.y,
+                    pose.translation.z,
+                    r.x,
+                    r.y,
+                    r.z,
+                    r.w,
+                ]);
+            }
+            (poses, c)
+        },
+    );
     let mut out = DisplayFrames::default();
-    for q in qs {
-        forward_kinematics(model, &mut data, q);
-        for pose in &data.omi {
-            let r = DQuat::from_mat3(&pose.matrix3).normalize();
-            out.body_poses.extend([
-                pose.translation.x,
-                pose.translation.y,
-                pose.translation.z,
-                r.x,
-                r.y,
-                r.z,
-                r.w,
-            ]);
-        }
-        let c = center_of_mass(model, &mut data, q);
+    for (poses, c) in rows {
+        out.body_poses.extend(poses);
         out.com.extend([c.x, c.y, c.z]);
     }
     out
@@ -95,7 +104,7 @@ pub fn motion_arrays(
     MotionArrays {
         times: times.to_vec(),
         q: qs.iter().flat_map(|q| q.iter().copied()).collect(),
-        display: display_frames(model, qs.iter().map(|q| q.as_slice())),
+        display: display_frames(model, qs),
         contact_positions: flat3(&|c| &c.positions),
         contact_forces: flat3(&|c| &c.forces),
         contact_active: contacts

@@ -191,8 +191,25 @@ pub struct FullDofProblem<'a> {
     /// Times (s) where the cost is evaluated besides the keyframes (the output frames).
     pub sample_times: &'a [f64],
     /// Per keyframe: hold its q and q̇ at the initial values (a warm start keeps the segments an
-    /// edit did not touch). Empty: every keyframe is optimised.
+    /// edit did not touch). Empty: every keyframe is optimised. An interval between two held
+    /// keyframes is not evaluated at all: its forces are held too, at `kept_forces` where that
+    /// has them for the same contacts.
     pub fixed_keyframes: &'a [bool],
+    /// The previous plan's force coefficients (a warm start's), for the intervals held whole.
+    pub kept_forces: Option<&'a ForceCoefficients>,
+}
+
+/// Friction-pyramid coefficients of phase 3's forces (in units of m·g), per keyframe interval and
+/// held contact, at the interval's start and end keyframe, with the contact point each belongs
+/// to: what a warm start copies into the intervals it keeps.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ForceCoefficients {
+    /// Per interval: its held contact points (`HeldContact::point`), in order.
+    pub points: Vec<Vec<usize>>,
+    /// Per interval, per held contact: one coefficient per pyramid edge at the start keyframe.
+    pub start: Vec<Vec<Vec<f64>>>,
+    /// The same at the end keyframe.
+    pub end: Vec<Vec<Vec<f64>>>,
 }
 
 /// Worst values over the samples of one evaluation.
@@ -235,6 +252,8 @@ pub struct FullDofResult {
     pub trajectory: Trajectory,
     /// Force layout and values: see [`ForceTrajectory`].
     pub forces: ForceTrajectory,
+    /// The same forces as pyramid coefficients (a later warm start's `kept_forces`).
+    pub coefficients: ForceCoefficients,
     /// Worst values at the end.
     pub stats: FullDofStats,
     /// The optimiser's report.
@@ -331,8 +350,10 @@ struct Objective<'p, 'a> {
     torque_scale: Vec<f64>,
     /// Scratch workspaces reused across evaluations (one per concurrent task).
     pool: std::sync::Mutex<Vec<Work>>,
-    /// The parallel tasks: (interval, range of its samples).
+    /// The parallel tasks: (interval, range of its samples), none in a held interval.
     tasks: Vec<(usize, std::ops::Range<usize>)>,
+    /// Per interval: both its keyframes are held (`FullDofProblem::fixed_keyframes`).
+    held_whole: Vec<bool>,
 }
 
 /// Samples per parallel task at most: a fixed split, so the result does not depend on the
@@ -424,9 +445,12 @@ impl<'p, 'a> Objective<'p, 'a> {
             );
         }
         let sample_count = samples.iter().map(Vec::len).sum();
+        let fixed = |i: usize| p.fixed_keyframes.get(i).copied().unwrap_or(false);
+        let held_whole: Vec<bool> = (0..l - 1).map(|k| fixed(k) && fixed(k + 1)).collect();
         let tasks = samples
             .iter()
             .enumerate()
+            .filter(|&(k, _)| !held_whole[k])
             .flat_map(|(k, v)| {
                 (0..v.len())
                     .step_by(SAMPLES_PER_TASK)
@@ -463,6 +487,7 @@ impl<'p, 'a> Objective<'p, 'a> {
             torque_scale,
             pool: std::sync::Mutex::new(vec![]),
             tasks,
+            held_whole,
         }
     }
 
@@ -914,6 +939,50 @@ impl<'p, 'a> Objective<'p, 'a> {
         }
     }
 
+    /// x's β block per interval and held contact (see [`ForceCoefficients`]).
+    fn coefficients(&self, x: &[f64]) -> ForceCoefficients {
+        let beta = &x[self.vars.len()..];
+        let ne = self.forces.edges;
+        let of = |idx: &Vec<Vec<usize>>| -> Vec<Vec<Vec<f64>>> {
+            idx.iter()
+                .map(|cs| cs.iter().map(|&a| beta[a..a + ne].to_vec()).collect())
+                .collect()
+        };
+        ForceCoefficients {
+            points: self
+                .p
+                .held
+                .iter()
+                .map(|hs| hs.iter().map(|h| h.point).collect())
+                .collect(),
+            start: of(&self.forces.start),
+            end: of(&self.forces.end),
+        }
+    }
+
+    /// Copies `kept`'s coefficients into x's β block for the intervals held whole whose contacts
+    /// are the same in both.
+    fn copy_kept_forces(&self, kept: &ForceCoefficients, x: &mut [f64]) {
+        let off = self.vars.len();
+        let ne = self.forces.edges;
+        for (k, held) in self.p.held.iter().enumerate() {
+            let points: Vec<usize> = held.iter().map(|h| h.point).collect();
+            if !self.held_whole[k] || kept.points.get(k) != Some(&points) {
+                continue;
+            }
+            for (idx, from) in [
+                (&self.forces.start, &kept.start),
+                (&self.forces.end, &kept.end),
+            ] {
+                for (c, &a) in idx[k].iter().enumerate() {
+                    if let Some(b) = from.get(k).and_then(|v| v.get(c)).filter(|b| b.len() == ne) {
+                        x[off + a..off + a + ne].copy_from_slice(b);
+                    }
+                }
+            }
+        }
+    }
+
     fn force_trajectory(&self, x: &[f64]) -> ForceTrajectory {
         let n = self.p.held.len();
         let mut ft = ForceTrajectory {
@@ -964,6 +1033,9 @@ pub fn full_dof(
     let mut x = vec![0.0; n];
     x[..obj.vars.len()].copy_from_slice(&obj.vars.gather(initial));
     obj.initial_forces(&mut x);
+    if let Some(kept) = problem.kept_forces {
+        obj.copy_kept_forces(kept, &mut x);
+    }
     let (mut lower, mut upper) = crate::planner::collision_free::bounds(problem.model, &obj.vars);
     // Start inside the box: an input slightly over a limit would otherwise be clamped silently.
     for (i, &(key, slot, c)) in obj.vars.owners.iter().enumerate() {
@@ -981,6 +1053,14 @@ pub fn full_dof(
     }
     lower.extend(std::iter::repeat_n(0.0, obj.forces.count));
     upper.extend(std::iter::repeat_n(f64::INFINITY, obj.forces.count));
+    // A β that reaches an interval held whole is held too, so that interval's cost is a constant
+    // and is left out of every evaluation.
+    let nk = obj.vars.len();
+    for (b, ks) in obj.forces.intervals_of.iter().enumerate() {
+        if ks.iter().any(|&k| obj.held_whole[k]) {
+            (lower[nk + b], upper[nk + b]) = (x[nk + b], x[nk + b]);
+        }
+    }
     let last = Cell::new(FullDofStats::default());
     let reached = Cell::new(false);
     let lb = LbfgsbSettings {
@@ -1058,6 +1138,7 @@ pub fn full_dof(
     FullDofResult {
         trajectory,
         forces: obj.force_trajectory(&x),
+        coefficients: obj.coefficients(&x),
         stats,
         report,
         reached: reached.get(),
@@ -1220,6 +1301,7 @@ mod standing {
             key_keyframes: &s.keys,
             sample_times: &s.times,
             fixed_keyframes: &[],
+            kept_forces: None,
         }
     }
 

@@ -7,7 +7,9 @@ use crate::collision::SelfCollisionPairs;
 use crate::model::{Limb, Model};
 use crate::planner::collision_free::{collision_free, CollisionFreeProblem, SegmentReport};
 use crate::planner::control::{Control, Progress};
-use crate::planner::full_dof::{full_dof, BodyPoint, FullDofProblem, FullDofStats};
+use crate::planner::full_dof::{
+    full_dof, BodyPoint, ForceCoefficients, FullDofProblem, FullDofStats,
+};
 use crate::planner::metrics::{
     measure, ForceSource, FrameContacts, FrameMetrics, MetricsProblem, SummaryMetrics,
 };
@@ -53,6 +55,8 @@ pub struct WarmStart {
     /// Its collision-free trajectory (phase 2) and phase-2 reports, per segment.
     pub collision_free: Trajectory,
     pub phase2: Vec<SegmentReport>,
+    /// Its phase-3 forces, held in the keyframe intervals a re-plan keeps.
+    pub forces: ForceCoefficients,
 }
 
 impl WarmStart {
@@ -65,6 +69,7 @@ impl WarmStart {
             trajectory: out.final_.trajectory.clone(),
             collision_free: out.collision_free.trajectory.clone(),
             phase2: out.phase2.clone(),
+            forces: out.force_coefficients.clone(),
         }
     }
 
@@ -153,6 +158,9 @@ pub struct PlanOutput {
     pub final_: Snapshot,
     pub phase2: Vec<SegmentReport>,
     pub phase3: FullDofStats,
+    /// Phase 3's forces as friction-pyramid coefficients (empty when phase 3 did not run).
+    #[serde(skip)]
+    pub force_coefficients: ForceCoefficients,
     pub phase3_iterations: usize,
     /// Why phase 3 stopped: "Reached" (the quality bars of `FullDofSettings::stop_*`),
     /// "MaxIterations", "Interrupted" (time budget or cancel), or another L-BFGS-B stop.
@@ -282,6 +290,31 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         costs: vec![],
     });
 
+    // Each snapshot is measured as soon as its phase ends, so that a cancel (or the time budget)
+    // during phase 3 waits only for the final snapshot's metrics, the cheapest (planned forces,
+    // no force solve per frame): climb's phase-1 and phase-2 snapshots take 90 ms each natively
+    // on 2 threads, its final one 10.
+    let mp = MetricsProblem {
+        model,
+        scene: input.scene,
+        pairs: &pairs,
+        points: &schedule.points,
+        held: &held,
+        skip_scene: &skip,
+        friction: params.friction,
+    };
+    let snap = |traj: &Trajectory, src: ForceSource| {
+        let (per_frame, summary, contacts) = measure(&mp, traj, &times, src);
+        Snapshot {
+            trajectory: traj.clone(),
+            summary,
+            per_frame,
+            contacts,
+        }
+    };
+    let initial_snap = snap(&initial, ForceSource::BestPerFrame);
+    let t1m = (control.now)();
+
     // Segments a warm start keeps: phase 2 takes their collision-free keyframes from it, phase 3
     // holds its final keyframes there.
     let kept = match input.warm {
@@ -329,6 +362,8 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         }
     }
     let t2 = (control.now)();
+    let cf_snap = snap(&collision_free_traj, ForceSource::BestPerFrame);
+    let t2m = (control.now)();
 
     // Phase 3, from the previous plan where a warm start keeps a segment.
     let mut start3 = collision_free_traj.clone();
@@ -351,33 +386,27 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         key_keyframes: &key_keyframes,
         sample_times: &times,
         fixed_keyframes: if kept.contains(&true) { &fixed } else { &[] },
+        kept_forces: input
+            .warm
+            .filter(|_| kept.contains(&true))
+            .map(|w| &w.forces),
     };
-    let result = full_dof(&p3, &start3, &params.full_dof_settings(), control);
+    // A cancel (or the end of the budget) before phase 3 keeps the collision-free motion as the
+    // final one: phase 3's set-up alone (a force solve at every sample) takes longer than a
+    // cancel may.
+    let result = (!control.should_stop())
+        .then(|| full_dof(&p3, &start3, &params.full_dof_settings(), control));
     let t3 = (control.now)();
 
-    // Metrics of every snapshot, and the final frames.
-    let mp = MetricsProblem {
-        model,
-        scene: input.scene,
-        pairs: &pairs,
-        points: &schedule.points,
-        held: &held,
-        skip_scene: &skip,
-        friction: params.friction,
+    // The final snapshot's metrics, and the final frames.
+    let final_snap = match &result {
+        Some(r) => snap(&r.trajectory, ForceSource::Planned(&r.forces)),
+        None => cf_snap.clone(),
     };
-    let snap = |traj: &Trajectory, src: ForceSource| {
-        let (per_frame, summary, contacts) = measure(&mp, traj, &times, src);
-        Snapshot {
-            trajectory: traj.clone(),
-            summary,
-            per_frame,
-            contacts,
-        }
-    };
-    let initial_snap = snap(&initial, ForceSource::BestPerFrame);
-    let cf_snap = snap(&collision_free_traj, ForceSource::BestPerFrame);
-    let final_snap = snap(&result.trajectory, ForceSource::Planned(&result.forces));
-    let samples = times.iter().map(|&t| result.trajectory.eval(t)).collect();
+    let samples = times
+        .iter()
+        .map(|&t| final_snap.trajectory.eval(t))
+        .collect();
     let t4 = (control.now)();
     let mut diagnostics = diagnose(&schedule, input.durations);
     if diagnostics.is_empty() {
@@ -393,18 +422,21 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         collision_free: cf_snap,
         final_: final_snap,
         phase2,
-        phase3: result.stats,
-        phase3_iterations: result.report.iterations,
-        phase3_stop: if result.reached {
-            "Reached".to_string()
-        } else {
-            format!("{:?}", result.report.stop)
+        phase3: result.as_ref().map_or_else(Default::default, |r| r.stats),
+        force_coefficients: result
+            .as_ref()
+            .map_or_else(Default::default, |r| r.coefficients.clone()),
+        phase3_iterations: result.as_ref().map_or(0, |r| r.report.iterations),
+        phase3_stop: match &result {
+            Some(r) if r.reached => "Reached".to_string(),
+            Some(r) => format!("{:?}", r.report.stop),
+            None => "Interrupted".to_string(),
         },
         timings: Timings {
             phase1_ms: t1 - start,
-            phase2_ms: t2 - t1,
-            phase3_ms: t3 - t2,
-            metrics_ms: t4 - t3,
+            phase2_ms: t2 - t1m,
+            phase3_ms: t3 - t2m,
+            metrics_ms: (t1m - t1) + (t2m - t2) + (t4 - t3),
             total_ms: t4 - start,
         },
         cancelled: control.cancelled(),
