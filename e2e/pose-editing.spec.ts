@@ -37,6 +37,26 @@ test('the static balance of the shown key pose flips when the support changes', 
   await expect(balance(page)).toHaveAttribute('data-balanced', 'true');
 });
 
+test("the shown key pose's static balance uses the friction of the planner settings, before any plan", async ({ page }) => {
+  await openApp(page);
+  // The friction coefficient each active contact point of the shown pose was balanced with.
+  const mu = () => page.evaluate(() => {
+    const m = (window as any).poise.player.motion;
+    return [...new Set(Array.from(m.friction as Float64Array).filter((_, i) => m.contactActive[i] === 1))];
+  });
+  const scenarios = await mu();
+  expect(scenarios).toHaveLength(1);
+  expect(scenarios[0]).not.toBeCloseTo(0.3, 6);
+  await page.getByText('Planner settings').click();
+  const friction = page.getByRole('spinbutton', { name: 'Friction μ' });
+  await friction.fill('0.3');
+  await friction.press('Tab');
+  await expect.poll(mu).toEqual([0.3]);
+  await expect(balance(page)).toHaveAttribute('data-balanced', 'true');
+  await page.getByRole('button', { name: 'Undo' }).click();
+  await expect.poll(mu).toEqual(scenarios);
+});
+
 test('dragging a hand with the mouse moves it, keeps the feet, and undoes in one step', async ({ page }, testInfo) => {
   await openApp(page);
   const before = (await state(page)).project.keyPoses[0];

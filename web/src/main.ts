@@ -398,7 +398,7 @@ async function showSelectedPose() {
   const index = Math.max(0, ks.findIndex((k) => k.id === store.selectedId));
   let motion: PoseMotion;
   try {
-    motion = await planner.pose(index, ks[index]);
+    motion = await planner.pose(index, ks[index], store.project.settings);
   } catch (e) {
     if (token === poseToken) showNotice(`Cannot show key pose ${index + 1}: ${message(e)}`, 'pose-failed');
     return;

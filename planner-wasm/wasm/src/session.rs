@@ -86,6 +86,8 @@ impl PageContact {
 }
 
 struct Job {
+    /// The parameters the plan runs with.
+    params: PlanParams,
     cancel: AtomicBool,
     progress: Mutex<Option<Progress>>,
     result: Mutex<Option<Result<ScenarioPlan, Error>>>,
@@ -99,6 +101,9 @@ pub struct Session {
     last: Option<ScenarioPlan>,
     /// result.json of `last`.
     last_result: String,
+    /// The parameters `last` was planned with.
+    last_params: PlanParams,
+    /// The parameters of the pose checks and drags (`setParams`), and of the last `start`.
     params: PlanParams,
     /// The last finished (not cancelled) plan as a warm start, with its parameters (JSON): the
     /// next plan with the same parameters keeps the segments an edit did not touch.
@@ -134,6 +139,7 @@ impl Session {
             job: None,
             last: None,
             last_result: String::new(),
+            last_params: params.clone(),
             params,
             warm: None,
         })
@@ -360,18 +366,18 @@ impl Session {
         serde_json::to_string(&r).map_err(|e| JsError::new(&e.to_string()))
     }
 
+    /// Sets the parameters the pose checks and drags use (the friction of their static
+    /// balance): `params_json` is a partial `PlanParams` over the scenario's (`{}` for the
+    /// scenario's). A running plan keeps its own; `start` sets them too.
+    #[wasm_bindgen(js_name = setParams)]
+    pub fn set_params(&mut self, params_json: &str) -> Result<(), JsError> {
+        self.params = self.merged_params(params_json)?;
+        Ok(())
+    }
+
     /// Starts planning with `params_json` (a partial `PlanParams`; `{}` for the scenario's).
     pub fn start(&mut self, params_json: &str) -> Result<(), JsError> {
-        let mut params = self.sc.spec.params.clone();
-        if !params_json.trim().is_empty() {
-            let mut base =
-                serde_json::to_value(&params).map_err(|e| JsError::new(&e.to_string()))?;
-            let patch: serde_json::Value = serde_json::from_str(params_json)
-                .map_err(|e| JsError::new(&format!("plan parameters: {e}")))?;
-            merge(&mut base, patch);
-            params = serde_json::from_value(base)
-                .map_err(|e| JsError::new(&format!("plan parameters: {e}")))?;
-        }
+        let params = self.merged_params(params_json)?;
         self.params = params.clone();
         let key = serde_json::to_string(&params).unwrap_or_default();
         let warm = self
@@ -380,6 +386,7 @@ impl Session {
             .filter(|(k, _)| *k == key)
             .map(|(_, w)| w.clone());
         let job = Arc::new(Job {
+            params: params.clone(),
             cancel: AtomicBool::new(false),
             progress: Mutex::new(None),
             result: Mutex::new(None),
@@ -444,14 +451,15 @@ impl Session {
             .and_then(|mut r| r.take())
             .ok_or_else(|| JsError::new("the plan has not finished"))?;
         let plan = r.map_err(js_err)?;
+        let params = job.params.clone();
         let meta = RunMeta {
             scenario: &self.sc.spec.name,
-            solver: match self.params.solver {
+            solver: match params.solver {
                 Solver::Fast => "fast",
                 Solver::Paper => "paper",
             },
             threads: poise_core::thread_count(),
-            seed: self.params.seed,
+            seed: params.seed,
             dof: self.sc.model.nv(),
         };
         let mut value = result_json(&meta, &plan.output, &plan.repair);
@@ -462,10 +470,11 @@ impl Session {
         }
         let json = value.to_string();
         self.warm = (!plan.output.cancelled).then(|| {
-            let key = serde_json::to_string(&self.params).unwrap_or_default();
+            let key = serde_json::to_string(&params).unwrap_or_default();
             (key, Arc::new(WarmStart::of(&plan.output)))
         });
         self.last = Some(plan);
+        self.last_params = params;
         self.last_result = json.clone();
         Ok(json)
     }
@@ -488,7 +497,7 @@ impl Session {
             &self.sc.model,
             out,
             snap,
-            self.params.friction,
+            self.last_params.friction,
         )))
     }
 
@@ -524,7 +533,7 @@ impl Session {
                     model,
                     &plan.output,
                     &plan.output.final_,
-                    self.params.friction,
+                    self.last_params.friction,
                 );
                 motion_json(&self.sc.spec.name, model, &self.sc.scene, &m)
                     .to_string()
@@ -547,6 +556,19 @@ impl Session {
     }
 }
 impl Session {
+    /// The scenario's parameters with `params_json` (a partial `PlanParams`) merged over them.
+    fn merged_params(&self, params_json: &str) -> Result<PlanParams, JsError> {
+        let params = self.sc.spec.params.clone();
+        if params_json.trim().is_empty() {
+            return Ok(params);
+        }
+        let mut base = serde_json::to_value(&params).map_err(|e| JsError::new(&e.to_string()))?;
+        let patch: serde_json::Value = serde_json::from_str(params_json)
+            .map_err(|e| JsError::new(&format!("plan parameters: {e}")))?;
+        merge(&mut base, patch);
+        serde_json::from_value(base).map_err(|e| JsError::new(&format!("plan parameters: {e}")))
+    }
+
     /// The configuration and active limbs of a page key pose (`poseMotion`'s rules): an empty
     /// `q` is the session's key pose `index`; contacts stated active are active, `null` ones
     /// are detected as the repair would.

@@ -5,7 +5,7 @@
  * message, the others with the same. After any restart the new worker has no session:
  * `onRestart` tells the page, which loads the project's scenario again.
  */
-import type { Project } from '../state/Project';
+import type { Project, ProjectSettings } from '../state/Project';
 import type {
   CheckReport, CustomLoad, DragReply, DragTarget, ExportFile, ExportFormat, LoadedScenario, PlannerInfo, PlanResult, Progress,
   Request, SessionKeyPose, PoseMotion, Vec3, WorkerMessage,
@@ -85,14 +85,14 @@ export class PlannerClient {
     return this.call<LoadedScenario>({ kind: 'load', scenario, url, ...(custom ? { custom } : {}) });
   }
 
-  /** A key pose of the loaded scenario as a one-frame motion. */
-  pose(index: number, pose: SessionKeyPose): Promise<PoseMotion> {
-    return this.call<PoseMotion>({ kind: 'pose', index, pose });
+  /** A key pose of the loaded scenario as a one-frame motion, its static balance under the project's `settings` (friction). */
+  pose(index: number, pose: SessionKeyPose, settings: ProjectSettings): Promise<PoseMotion> {
+    return this.call<PoseMotion>({ kind: 'pose', index, pose, settings });
   }
 
-  /** Drags `limb`'s contact patch of a key pose to `target` (planner world, m), the other contacts held. */
-  drag(index: number, pose: SessionKeyPose, limb: DragTarget, target: Vec3): Promise<DragReply> {
-    return this.call<DragReply>({ kind: 'drag', index, pose, limb, target });
+  /** Drags `limb`'s contact patch of a key pose to `target` (planner world, m), the other contacts held; balance as `pose`. */
+  drag(index: number, pose: SessionKeyPose, limb: DragTarget, target: Vec3, settings: ProjectSettings): Promise<DragReply> {
+    return this.call<DragReply>({ kind: 'drag', index, pose, limb, target, settings });
   }
 
   /**

@@ -5,7 +5,7 @@
  * Values are structured-cloned copies: the page never sees a view into wasm memory (see
  * ARCHITECTURE.md, "The JS boundary").
  */
-import type { KeyContact, Limb, Project } from '../state/Project';
+import type { KeyContact, Limb, Project, ProjectSettings } from '../state/Project';
 import type { CharacterInfo, Motion } from './motion';
 
 /** Which WebAssembly build the worker runs. */
@@ -64,11 +64,11 @@ export type ExportFormat = 'glb' | 'bvh' | 'json' | 'urdf' | 'csv' | 'motion';
 export type Request =
   | { id: number; kind: 'hello' }
   | { id: number; kind: 'load'; scenario: string; url: string; custom?: CustomLoad }
-  | { id: number; kind: 'pose'; index: number; pose: SessionKeyPose }
+  | { id: number; kind: 'pose'; index: number; pose: SessionKeyPose; settings: ProjectSettings }
   | { id: number; kind: 'plan'; session: string; project: Project; params?: Record<string, unknown> }
   | { id: number; kind: 'cancel' }
   | { id: number; kind: 'export'; format: ExportFormat }
-  | { id: number; kind: 'drag'; index: number; pose: SessionKeyPose; limb: DragTarget; target: Vec3 }
+  | { id: number; kind: 'drag'; index: number; pose: SessionKeyPose; limb: DragTarget; target: Vec3; settings: ProjectSettings }
   | { id: number; kind: 'check'; name: string; bytes: Uint8Array }
   | { id: number; kind: 'debugPanic'; message: string; onPool: boolean };
 

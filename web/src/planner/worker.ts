@@ -33,6 +33,7 @@ interface WasmSession {
   keyPoses(): string;
   setKeyPoses(json: string): void;
   sceneMesh(): object;
+  setParams(paramsJson: string): void;
   poseMotion(index: number, poseJson: string): object;
   dragPose(index: number, poseJson: string, limb: string, x: number, y: number, z: number): string;
   start(paramsJson: string): void;
@@ -348,6 +349,7 @@ async function handle(req: Request): Promise<unknown> {
       return loadScenario(wasm, req.scenario, req.url, req.custom);
     case 'pose': {
       if (!session) throw new Error('no scenario is loaded');
+      session.s.setParams(JSON.stringify(planParams(req.settings)));
       return session.s.poseMotion(req.index, JSON.stringify(toSession(req.pose)));
     }
     case 'plan':
@@ -363,6 +365,7 @@ async function handle(req: Request): Promise<unknown> {
     case 'drag': {
       if (!session) throw new Error('no scenario is loaded');
       const s = session.s;
+      s.setParams(JSON.stringify(planParams(req.settings)));
       const r = JSON.parse(s.dragPose(req.index, JSON.stringify(toSession(req.pose)), req.limb, ...req.target)) as
         Omit<DragReply, 'motion'>;
       const motion = s.poseMotion(req.index, JSON.stringify(toSession({ ...req.pose, q: r.q }))) as PoseMotion;

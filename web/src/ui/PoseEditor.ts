@@ -221,7 +221,7 @@ export class PoseEditor {
       while (d && limb && this.pendingTarget) {
         const target = this.pendingTarget;
         this.pendingTarget = null;
-        const r = await this.planner.drag(d.index, toSession(d.pose, d.q), limb, target);
+        const r = await this.planner.drag(d.index, toSession(d.pose, d.q), limb, target, this.store.project.settings);
         d.q = r.q;
         d.last = r;
         this.dragSteps++;
