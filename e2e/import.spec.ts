@@ -255,6 +255,10 @@ test('a BVH the app exported imports back as a clip and plans', async ({ page },
   await expect(rows(page)).toHaveCount(2);
   await page.getByRole('button', { name: 'Plan', exact: true }).click();
   await expect(status(page)).toHaveAttribute('data-notice', 'planned', { timeout: 120_000 });
+  // The imported scenario's exports are named after it (its session key holds colons).
+  const again = page.waitForEvent('download');
+  await page.getByRole('button', { name: 'BVH', exact: true }).click();
+  expect((await again).suggestedFilename()).toBe('poise-imported.bvh');
 });
 
 test('a payload added to a hand changes the character mass and undoes', async ({ page }) => {

@@ -113,7 +113,8 @@ async function load(): Promise<{ wasm: WasmModule; info: PlannerInfo }> {
 }
 
 // ---- the session ----------------------------------------------------------------------------
-let session: { name: string; s: WasmSession; character: CharacterInfo } | null = null;
+/** The loaded scenario: its session key, the wasm session, its character, and the stem of its exported files. */
+let session: { name: string; s: WasmSession; character: CharacterInfo; fileStem: string } | null = null;
 /** The running plan (its request id), if any. */
 let planning: number | null = null;
 
@@ -151,7 +152,7 @@ async function loadScenario(wasm: WasmModule, name: string, url: string, custom?
   const character = JSON.parse(s.character()) as CharacterInfo & { report?: string[] };
   const report = character.report ?? [];
   delete character.report;
-  session = { name, s, character };
+  session = { name, s, character, fileStem: fileStem(custom ? json : null, name) };
   const keyPoses = JSON.parse(s.keyPoses()) as SessionKeyPose[];
   const scene = s.sceneMesh() as SceneMesh;
   const pose = s.poseMotion(0, JSON.stringify(toSession(keyPoses[0]))) as Motion;
@@ -332,11 +333,28 @@ const EXPORTS: Record<ExportFormat, { suffix: string; mime: string }> = {
   motion: { suffix: '.motion.json', mime: 'application/json' },
 };
 
+/**
+ * The scenario's part of an exported file's name: a built-in's name, or an imported scenario's own
+ * `name` (its session key holds colons, which some file systems refuse), in `[\w.-]`.
+ */
+function fileStem(customJson: string | null, name: string): string {
+  let stem = name;
+  if (customJson !== null) {
+    try {
+      const n = (JSON.parse(customJson) as { name?: unknown }).name;
+      stem = typeof n === 'string' && n.trim() ? n : 'imported';
+    } catch {
+      stem = 'imported'; // the session has parsed it; this cannot happen
+    }
+  }
+  return stem.replace(/[^\w.-]+/g, '_');
+}
+
 function exportFile(format: ExportFormat): ExportFile {
   const e = EXPORTS[format];
   if (!e) throw new Error(`unknown export format "${format}"`);
   if (!session) throw new Error('no scenario is loaded');
-  return { name: `poise-${session.name}${e.suffix}`, mime: e.mime, bytes: session.s.exportFile(format) };
+  return { name: `poise-${session.fileStem}${e.suffix}`, mime: e.mime, bytes: session.s.exportFile(format) };
 }
 
 async function handle(req: Request): Promise<unknown> {
