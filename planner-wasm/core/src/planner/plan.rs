@@ -122,6 +122,7 @@ pub struct Timings {
     pub phase1_ms: f64,
     pub phase2_ms: f64,
     pub phase3_ms: f64,
+    /// The three snapshots' metrics together (each is measured as its phase ends).
     pub metrics_ms: f64,
     pub total_ms: f64,
 }
