@@ -407,10 +407,34 @@ async function handle(req: Request): Promise<unknown> {
   }
 }
 
+/**
+ * The buffers of a plan reply's motions, which the worker keeps no reference to: moved to the page
+ * instead of copied (three motions of climb are about 5 MB).
+ */
+function planBuffers(value: unknown): ArrayBuffer[] {
+  const motions = (value as Partial<PlanResult> | undefined)?.motions;
+  if (!motions) return [];
+  const buffers = new Set<ArrayBuffer>();
+  const walk = (x: unknown) => {
+    if (ArrayBuffer.isView(x)) {
+      // Only a buffer that is wholly this array's own copy (never a view into wasm memory).
+      const own = x.buffer instanceof ArrayBuffer && x.byteOffset === 0 && x.byteLength === x.buffer.byteLength;
+      if (own && x.buffer !== loaded?.memory.buffer) buffers.add(x.buffer as ArrayBuffer);
+    } else if (x !== null && typeof x === 'object') {
+      Object.values(x).forEach(walk);
+    }
+  };
+  walk(motions);
+  return [...buffers];
+}
+
 async function answer(req: Request) {
   let reply: Reply;
+  let transfer: ArrayBuffer[] = [];
   try {
-    reply = { id: req.id, ok: true, value: await handle(req) };
+    const value = await handle(req);
+    reply = { id: req.id, ok: true, value };
+    if (req.kind === 'plan') transfer = planBuffers(value);
   } catch (e) {
     // A trap (RuntimeError) after a panic, or a panic found while polling.
     const crash = e instanceof Crash ? e : takeCrash() ?? (e instanceof WebAssembly.RuntimeError ? new Crash(`the planner crashed (${e.message})`) : null);
@@ -418,7 +442,7 @@ async function answer(req: Request) {
       ? { id: req.id, ok: false, error: crash.message, crashed: true }
       : { id: req.id, ok: false, error: e instanceof Error ? e.message : String(e) };
   }
-  self.postMessage(reply);
+  self.postMessage(reply, { transfer });
 }
 
 // A panic on a rayon thread traps that thread's worker (nested in this one); its uncaught
