@@ -338,15 +338,9 @@ const EXPORTS: Record<ExportFormat, { suffix: string; mime: string }> = {
  * `name` (its session key holds colons, which some file systems refuse), in `[\w.-]`.
  */
 function fileStem(customJson: string | null, name: string): string {
-  let stem = name;
-  if (customJson !== null) {
-    try {
-      const n = (JSON.parse(customJson) as { name?: unknown }).name;
-      stem = typeof n === 'string' && n.trim() ? n : 'imported';
-    } catch {
-      stem = 'imported'; // the session has parsed it; this cannot happen
-    }
-  }
+  // The session was built from this JSON, so it parses.
+  const own = customJson === null ? name : (JSON.parse(customJson) as { name?: unknown }).name;
+  const stem = typeof own === 'string' && own.trim() ? own : 'imported';
   return stem.replace(/[^\w.-]+/g, '_');
 }
 

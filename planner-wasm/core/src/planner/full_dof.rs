@@ -966,8 +966,11 @@ impl<'p, 'a> Objective<'p, 'a> {
         let off = self.vars.len();
         let ne = self.forces.edges;
         for (k, held) in self.p.held.iter().enumerate() {
-            let points: Vec<usize> = held.iter().map(|h| h.point).collect();
-            if !self.held_whole[k] || kept.points.get(k) != Some(&points) {
+            let same = kept
+                .points
+                .get(k)
+                .is_some_and(|p| p.iter().copied().eq(held.iter().map(|h| h.point)));
+            if !self.held_whole[k] || !same {
                 continue;
             }
             for (idx, from) in [
