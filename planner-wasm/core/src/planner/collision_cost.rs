@@ -68,6 +68,58 @@ impl CollisionCost<'_> {
         mut grad: Option<(&mut [f64], f64)>,
     ) -> CollisionReport {
         let model = self.model;
+        let mut report = CollisionReport::default();
+        self.for_each_term(data, skip_scene, ws, |t| {
+            report.cost += t.weight * t.gap * t.gap;
+            if t.other.is_some() {
+                report.self_penetration = report.self_penetration.max(t.depth);
+            } else {
+                report.scene_penetration = report.scene_penetration.max(t.depth);
+            }
+            if let Some((g, scale)) = grad.as_mut() {
+                let s = -2.0 * t.gap * t.weight * *scale;
+                add_point_gradient(model, data, t.joint, t.point, t.normal, s, g);
+                if let Some((joint, point)) = t.other {
+                    add_point_gradient(model, data, joint, point, -t.normal, s, g);
+                }
+            }
+        });
+        report
+    }
+
+    /// Adds `scale ·` the Gauss-Newton diagonal of the cost, 2 Σ_terms w (∂sd/∂q_k)², to `diag`
+    /// (nv) at the configuration whose forward kinematics is in `data`; `row` is scratch (nv).
+    pub fn curvature(
+        &self,
+        data: &Data,
+        skip_scene: &[bool],
+        ws: &mut CollisionWorkspace,
+        scale: f64,
+        row: &mut [f64],
+        diag: &mut [f64],
+    ) {
+        let model = self.model;
+        self.for_each_term(data, skip_scene, ws, |t| {
+            row.iter_mut().for_each(|v| *v = 0.0);
+            add_point_gradient(model, data, t.joint, t.point, t.normal, 1.0, row);
+            if let Some((joint, point)) = t.other {
+                add_point_gradient(model, data, joint, point, -t.normal, 1.0, row);
+            }
+            for (d, r) in diag.iter_mut().zip(row.iter()) {
+                *d += 2.0 * t.weight * scale * r * r;
+            }
+        });
+    }
+
+    /// Calls `f` with every term inside the margin: scene pieces first, then capsule pairs.
+    fn for_each_term(
+        &self,
+        data: &Data,
+        skip_scene: &[bool],
+        ws: &mut CollisionWorkspace,
+        mut f: impl FnMut(&Term),
+    ) {
+        let model = self.model;
         ws.capsules.clear();
         ws.capsules.extend(
             model
@@ -75,7 +127,6 @@ impl CollisionCost<'_> {
                 .iter()
                 .map(|c| WorldCapsule::of_body(c, data)),
         );
-        let mut report = CollisionReport::default();
         for (i, cap) in ws.capsules.iter().enumerate() {
             if skip_scene.get(i).copied().unwrap_or(false) {
                 continue;
@@ -84,21 +135,16 @@ impl CollisionCost<'_> {
                 .contacts(self.scene, cap, self.margin, &mut ws.scene_contacts);
             for c in &ws.scene_contacts {
                 let gap = self.margin - c.signed_distance;
-                if gap <= 0.0 {
-                    continue;
-                }
-                report.cost += gap * gap;
-                report.scene_penetration = report.scene_penetration.max(c.depth);
-                if let Some((g, scale)) = grad.as_mut() {
-                    add_point_gradient(
-                        model,
-                        data,
-                        model.capsules[i].joint,
-                        c.axis_point,
-                        c.normal,
-                        -2.0 * gap * *scale,
-                        g,
-                    );
+                if gap > 0.0 {
+                    f(&Term {
+                        gap,
+                        weight: 1.0,
+                        depth: c.depth,
+                        joint: model.capsules[i].joint,
+                        point: c.axis_point,
+                        normal: c.normal,
+                        other: None,
+                    });
                 }
             }
         }
@@ -106,35 +152,36 @@ impl CollisionCost<'_> {
         for sc in &ws.self_contacts {
             let c = &sc.contact;
             let gap = self.margin - c.signed_distance;
-            if gap <= 0.0 {
-                continue;
-            }
-            report.cost += self.self_weight * gap * gap;
-            report.self_penetration = report.self_penetration.max(c.depth);
-            if let Some((g, scale)) = grad.as_mut() {
-                let s = -2.0 * gap * self.self_weight * *scale;
-                add_point_gradient(
-                    model,
-                    data,
-                    model.capsules[sc.i].joint,
-                    c.axis_point_i,
-                    c.normal,
-                    s,
-                    g,
-                );
-                add_point_gradient(
-                    model,
-                    data,
-                    model.capsules[sc.j].joint,
-                    c.axis_point_j,
-                    -c.normal,
-                    s,
-                    g,
-                );
+            if gap > 0.0 {
+                f(&Term {
+                    gap,
+                    weight: self.self_weight,
+                    depth: c.depth,
+                    joint: model.capsules[sc.i].joint,
+                    point: c.axis_point_i,
+                    normal: c.normal,
+                    other: Some((model.capsules[sc.j].joint, c.axis_point_j)),
+                });
             }
         }
-        report
     }
+}
+
+/// One term of the cost: a capsule closer than the margin to a scene piece or to another
+/// capsule. Its signed distance changes as n · (δp − δp_other).
+struct Term {
+    /// Margin minus signed distance (m, > 0).
+    gap: f64,
+    weight: f64,
+    /// Penetration depth (m, ≥ 0; margin not included).
+    depth: f64,
+    /// The capsule's joint and its closest axis point (world, m).
+    joint: usize,
+    point: DVec3,
+    /// Unit normal from the obstacle towards the capsule (world).
+    normal: DVec3,
+    /// For a pair: the other capsule's joint and closest axis point.
+    other: Option<(usize, DVec3)>,
 }
 
 /// Adds `scale · dir · ∂p/∂q` to `grad` (nv) for the world point `p` moving with the body of

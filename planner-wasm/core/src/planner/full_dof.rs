@@ -51,6 +51,8 @@ use crate::planner::keyframe_vars::{KeyframeVars, Slot};
 use crate::scene::Scene;
 use crate::trajectory::{HermiteWeights, Trajectory};
 
+mod curvature;
+
 /// A contact point of an end-effector, fixed on a body.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BodyPoint {
@@ -135,6 +137,19 @@ pub struct FullDofSettings {
     pub max_samples_per_interval: usize,
     /// Correction pairs of L-BFGS.
     pub memory: usize,
+    /// Scale each variable by the square root of the cost's Gauss-Newton curvature along it,
+    /// measured at the start (`full_dof::curvature`), so that L-BFGS sees a problem whose
+    /// variables bend the cost alike. False (the default): only velocities are scaled (by the
+    /// keyframe spacing). On the RB-PRM scenarios it reaches in 300 iterations what took 2000
+    /// without it; on the motion-capture ones it needs half the iterations, but moves the arms
+    /// and head (which the balance hardly sees, so their steps are long) away from the capture:
+    /// walk's RMS joint error against the real frames went from 9.4° to 10.4°, worse than
+    /// phase 1's 9.5°. So the scenarios that want it say so (`public/scenarios/climb.json`).
+    pub precondition: bool,
+    /// Curvatures below this fraction of the median one are raised to it, so a variable the cost
+    /// hardly sees at the start (a force on a contact that carries nothing yet) is not given
+    /// steps a thousand times longer than the rest.
+    pub curvature_floor: f64,
     /// Stop early once the worst sample's force residual is below this fraction of body
     /// weight, slip below `stop_slip` and penetration below `stop_penetration`.
     pub stop_force_residual: f64,
@@ -167,6 +182,8 @@ impl Default for FullDofSettings {
             samples_per_interval: 0,
             max_samples_per_interval: 8,
             memory: 50,
+            precondition: false,
+            curvature_floor: 0.1,
             stop_force_residual: 0.01,
             stop_slip: 0.0015,
             stop_penetration: 0.0005,
@@ -380,11 +397,35 @@ struct Work {
 struct IntervalOut {
     cost: f64,
     stats: FullDofStats,
-    /// [q_k, q̇_k, q_{k+1}, q̇_{k+1}] gradients, 4 nv.
+    /// Empty unless the gradient was asked for.
+    grad: Blocks,
+}
+
+/// Per-variable values (gradient or curvature) of the variables one interval reaches.
+struct Blocks {
+    /// [q_k, q̇_k, q_{k+1}, q̇_{k+1}], 4 nv.
     keys: Vec<f64>,
-    /// β gradients at start and end, per held contact × edges.
+    /// β at the interval's start and end, per held contact × edges.
     beta_start: Vec<f64>,
     beta_end: Vec<f64>,
+}
+
+impl Blocks {
+    fn zeros(nv: usize, betas: usize) -> Blocks {
+        Blocks {
+            keys: vec![0.0; 4 * nv],
+            beta_start: vec![0.0; betas],
+            beta_end: vec![0.0; betas],
+        }
+    }
+
+    fn empty() -> Blocks {
+        Blocks {
+            keys: vec![],
+            beta_start: vec![],
+            beta_end: vec![],
+        }
+    }
 }
 
 impl<'p, 'a> Objective<'p, 'a> {
@@ -539,6 +580,21 @@ impl<'p, 'a> Objective<'p, 'a> {
         f * self.weight
     }
 
+    /// Puts the state at time t (normalised s in interval k) into `w.q`, `w.qd`, `w.qdd` and
+    /// the held contacts' forces into `w.contacts`.
+    fn load_sample(&self, x: &[f64], k: usize, t: f64, s: f64, w: &mut Work) {
+        w.traj.eval_into(t, &mut w.q, &mut w.qd, &mut w.qdd);
+        w.contacts.clear();
+        for (c, hc) in self.p.held[k].iter().enumerate() {
+            let bp = self.p.points[hc.point];
+            w.contacts.push(ContactForce {
+                joint: bp.joint,
+                point: bp.local,
+                force: self.force(x, k, c, s),
+            });
+        }
+    }
+
     /// Cost and (optionally) gradient blocks of the samples `part` of interval k. `x` must
     /// already be scattered into `w.traj` for keyframes k and k + 1.
     fn interval(
@@ -559,16 +615,10 @@ impl<'p, 'a> Objective<'p, 'a> {
         let mut out = IntervalOut {
             cost: 0.0,
             stats: FullDofStats::default(),
-            keys: if want_grad { vec![0.0; 4 * nv] } else { vec![] },
-            beta_start: if want_grad {
-                vec![0.0; held.len() * ne]
+            grad: if want_grad {
+                Blocks::zeros(nv, held.len() * ne)
             } else {
-                vec![]
-            },
-            beta_end: if want_grad {
-                vec![0.0; held.len() * ne]
-            } else {
-                vec![]
+                Blocks::empty()
             },
         };
         let col = CollisionCost {
@@ -585,17 +635,7 @@ impl<'p, 'a> Objective<'p, 'a> {
         let t0 = w.traj.times[k];
         let h = w.traj.times[k + 1] - t0;
         for (s, hw) in &self.samples[k][part] {
-            w.traj
-                .eval_into(t0 + s * h, &mut w.q, &mut w.qd, &mut w.qdd);
-            w.contacts.clear();
-            for (c, hc) in held.iter().enumerate() {
-                let bp = p.points[hc.point];
-                w.contacts.push(ContactForce {
-                    joint: bp.joint,
-                    point: bp.local,
-                    force: self.force(x, k, c, *s),
-                });
-            }
+            self.load_sample(x, k, t0 + s * h, *s, w);
             let r = if want_grad {
                 balance_derivatives(model, &mut w.data, &w.q, &w.qd, &w.qdd, &w.contacts)
             } else {
@@ -717,7 +757,7 @@ impl<'p, 'a> Objective<'p, 'a> {
                     w.gqdd[c] += 2.0 * st.acceleration_weight * inv_n * w.qdd[c];
                 }
                 for wi in 0..4 {
-                    let blk = &mut out.keys[wi * nv..(wi + 1) * nv];
+                    let blk = &mut out.grad.keys[wi * nv..(wi + 1) * nv];
                     for c in 0..nv {
                         blk[c] +=
                             hw.pos[wi] * w.gq[c] + hw.vel[wi] * w.gqd[c] + hw.acc[wi] * w.gqdd[c];
@@ -726,8 +766,8 @@ impl<'p, 'a> Objective<'p, 'a> {
                 for (c, g) in w.gf.iter().enumerate() {
                     for (e, edge) in self.edges[k][c].iter().enumerate() {
                         let d = g.dot(*edge) * self.weight;
-                        out.beta_start[c * ne + e] += (1.0 - s) * d;
-                        out.beta_end[c * ne + e] += s * d;
+                        out.grad.beta_start[c * ne + e] += (1.0 - s) * d;
+                        out.grad.beta_end[c * ne + e] += s * d;
                     }
                 }
             }
@@ -774,27 +814,7 @@ impl<'p, 'a> Objective<'p, 'a> {
             cost += o.cost;
             stats.merge(&o.stats);
             if let Some(g) = grad.as_deref_mut() {
-                let slots = [
-                    (k, Slot::Position),
-                    (k, Slot::Velocity),
-                    (k + 1, Slot::Position),
-                    (k + 1, Slot::Velocity),
-                ];
-                for (wi, (key, slot)) in slots.into_iter().enumerate() {
-                    for c in 0..nv {
-                        if let Some(v) = self.vars.var(key, slot, c) {
-                            g[v] += o.keys[wi * nv + c];
-                        }
-                    }
-                }
-                let off = self.vars.len();
-                let ne = self.forces.edges;
-                for c in 0..self.p.held[k].len() {
-                    for e in 0..ne {
-                        g[off + self.forces.start[k][c] + e] += o.beta_start[c * ne + e];
-                        g[off + self.forces.end[k][c] + e] += o.beta_end[c * ne + e];
-                    }
-                }
+                self.add_blocks(k, &o.grad, g);
             }
         }
         // Pull towards the reference keyframes.
@@ -811,6 +831,32 @@ impl<'p, 'a> Objective<'p, 'a> {
             }
         }
         (cost, stats)
+    }
+
+    /// Adds interval k's blocks to the full vector `g` (length `n_vars`).
+    fn add_blocks(&self, k: usize, b: &Blocks, g: &mut [f64]) {
+        let nv = self.p.model.nv();
+        let slots = [
+            (k, Slot::Position),
+            (k, Slot::Velocity),
+            (k + 1, Slot::Position),
+            (k + 1, Slot::Velocity),
+        ];
+        for (wi, (key, slot)) in slots.into_iter().enumerate() {
+            for c in 0..nv {
+                if let Some(v) = self.vars.var(key, slot, c) {
+                    g[v] += b.keys[wi * nv + c];
+                }
+            }
+        }
+        let off = self.vars.len();
+        let ne = self.forces.edges;
+        for c in 0..self.p.held[k].len() {
+            for e in 0..ne {
+                g[off + self.forces.start[k][c] + e] += b.beta_start[c * ne + e];
+                g[off + self.forces.end[k][c] + e] += b.beta_end[c * ne + e];
+            }
+        }
     }
 
     /// Central-difference gradient over each variable's local support (the paper's scheme),
@@ -1071,16 +1117,35 @@ pub fn full_dof(
         memory: settings.memory,
         ..Default::default()
     };
-    // The optimiser sees velocities times the mean keyframe spacing, so that every keyframe
-    // variable is in units of position (rad or m) and L-BFGS's scalar initial Hessian fits them.
+    // The optimiser sees x / scale. Velocities are divided by the mean keyframe spacing, so
+    // that every keyframe variable is in units of position (rad or m) and L-BFGS's scalar
+    // initial Hessian fits them; preconditioned, every variable is further divided by the square
+    // root of the cost's curvature along it, floored (see `FullDofSettings::precondition`).
     let spacing =
         (initial.times[initial.len() - 1] - initial.times[0]) / (initial.len() - 1) as f64;
-    let scale: Vec<f64> = (0..n)
+    let mut scale: Vec<f64> = (0..n)
         .map(|v| match obj.vars.owners.get(v) {
             Some((_, Slot::Velocity, _)) => 1.0 / spacing,
             _ => 1.0,
         })
         .collect();
+    let held: Vec<bool> = (0..n).map(|v| lower[v] == upper[v]).collect();
+    if settings.precondition {
+        let d = obj.curvature(&x);
+        let bend = |v: usize| d[v] * scale[v] * scale[v];
+        let mut free: Vec<f64> = (0..n)
+            .filter(|&v| !held[v] && d[v] > 0.0)
+            .map(bend)
+            .collect();
+        if !free.is_empty() {
+            let mid = free.len() / 2;
+            let floor =
+                settings.curvature_floor * *free.select_nth_unstable_by(mid, f64::total_cmp).1;
+            let factor: Vec<f64> = (0..n).map(|v| 1.0 / bend(v).max(floor).sqrt()).collect();
+            scale.iter_mut().zip(factor).for_each(|(s, f)| *s *= f);
+        }
+    }
+    let x0 = x.clone();
     let to_opt = |x: &mut [f64]| x.iter_mut().zip(&scale).for_each(|(v, s)| *v /= s);
     to_opt(&mut x);
     to_opt(&mut lower);
@@ -1134,7 +1199,10 @@ pub fn full_dof(
         },
         || control.should_stop(),
     );
-    x.iter_mut().zip(&scale).for_each(|(v, s)| *v *= s);
+    // Held variables keep their values to the last bit (x / s · s need not be x).
+    for v in 0..n {
+        x[v] = if held[v] { x0[v] } else { x[v] * scale[v] };
+    }
     let mut trajectory = initial.clone();
     obj.vars.scatter(&x[..obj.vars.len()], &mut trajectory);
     let (_, stats) = obj.evaluate(&x, None);
@@ -1173,6 +1241,37 @@ mod tests {
         (ga, gn)
     }
 
+    /// The Gauss-Newton diagonal at the perturbed start of `objective_gradient_check`, the
+    /// central second differences of the cost along each variable there, and how many of the
+    /// variables are keyframe ones (the rest are force coefficients).
+    pub(crate) fn objective_curvature_check(
+        problem: &FullDofProblem,
+        initial: &Trajectory,
+        settings: &FullDofSettings,
+    ) -> (Vec<f64>, Vec<f64>, usize) {
+        let obj = Objective::new(problem, initial, settings);
+        let mut x = vec![0.0; obj.n_vars()];
+        x[..obj.vars.len()].copy_from_slice(&obj.vars.gather(initial));
+        obj.initial_forces(&mut x);
+        for (i, v) in x.iter_mut().enumerate() {
+            *v += 1e-3 * ((i * 7919 % 13) as f64 - 6.0);
+        }
+        let analytic = obj.curvature(&x);
+        let (c0, _) = obj.evaluate(&x, None);
+        let h = 1e-4;
+        let numerical = (0..x.len())
+            .map(|v| {
+                let mut xe = x.clone();
+                xe[v] = x[v] + h;
+                let cp = obj.evaluate(&xe, None).0;
+                xe[v] = x[v] - h;
+                let cm = obj.evaluate(&xe, None).0;
+                (cp - 2.0 * c0 + cm) / (h * h)
+            })
+            .collect();
+        (analytic, numerical, obj.vars.len())
+    }
+
     /// The number of optimisation variables of the problem.
     pub(crate) fn variable_count(
         problem: &FullDofProblem,
@@ -1184,7 +1283,7 @@ mod tests {
 }
 
 #[cfg(test)]
-pub(crate) use tests::{objective_gradient_check, variable_count};
+pub(crate) use tests::{objective_curvature_check, objective_gradient_check, variable_count};
 
 #[cfg(test)]
 mod standing {
@@ -1378,6 +1477,67 @@ mod standing {
         }
     }
 
+    /// The force coefficients enter the balance residual and the torques linearly, so the
+    /// Gauss-Newton diagonal is their cost's exact second derivative (torque limits off: their
+    /// penalty has a kink).
+    #[test]
+    fn the_curvature_along_the_forces_is_the_second_derivative_of_the_cost() {
+        let s = setup(DVec3::new(0.03, -0.02, -0.01));
+        let settings = FullDofSettings {
+            position_limit_weight: 0.0,
+            torque_limit_weight: 0.0,
+            ..FullDofSettings::default()
+        };
+        let (da, dn, nk) = objective_curvature_check(&problem(&s), &s.initial, &settings);
+        assert!(da.len() > nk, "there are force coefficients");
+        let scale = dn[nk..].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(scale > 1.0, "the forces bend the cost: {scale}");
+        for v in nk..da.len() {
+            assert!(
+                (da[v] - dn[v]).abs() <= 1e-4 * scale + 1e-3 * dn[v].abs(),
+                "coefficient {}: Gauss-Newton {} vs second difference {}",
+                v - nk,
+                da[v],
+                dn[v]
+            );
+        }
+    }
+
+    /// With only the terms that are squares of linear functions of the keyframes (accelerations,
+    /// the pull towards the reference, joints beyond their ranges), the diagonal is exact for
+    /// every variable.
+    #[test]
+    fn the_curvature_of_the_linear_least_squares_terms_is_exact() {
+        let mut s = setup(DVec3::new(0.03, -0.02, -0.01));
+        // Ranges well away from the pose, so every sample pays and none crosses a kink.
+        for j in 6..s.model.nv() {
+            let l = &mut s.model.joints[j].limits;
+            if l.lower.is_finite() {
+                (l.lower, l.upper) = if j % 2 == 0 { (0.2, 0.5) } else { (-0.5, -0.2) };
+            }
+        }
+        let settings = FullDofSettings {
+            balance_weight: 0.0,
+            torque_weight: 0.0,
+            torque_limit_weight: 0.0,
+            slip_weight: 0.0,
+            collision_weight: 0.0,
+            acceleration_weight: 1e-2,
+            ..FullDofSettings::default()
+        };
+        let (da, dn, nk) = objective_curvature_check(&problem(&s), &s.initial, &settings);
+        let scale = dn[..nk].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(scale > 1.0, "the range term bends the cost: {scale}");
+        for v in 0..nk {
+            assert!(
+                (da[v] - dn[v]).abs() <= 1e-5 * scale + 1e-4 * dn[v].abs(),
+                "variable {v}: Gauss-Newton {} vs second difference {}",
+                da[v],
+                dn[v]
+            );
+        }
+    }
+
     #[test]
     fn the_gradient_holds_with_free_end_velocities() {
         let s = setup_sway(DVec3::new(0.0, -0.02, 0.0), DVec3::new(0.01, 0.02, -0.01));
@@ -1492,7 +1652,17 @@ mod standing {
         // Start with the pelvis 4 cm forward: the optimiser must bring the centre of mass back
         // over the feet (or find forces for it) until the residual vanishes.
         let s = setup(DVec3::new(0.04, 0.0, 0.0));
-        let r = unbounded(|c| full_dof(&problem(&s), &s.initial, &FullDofSettings::default(), c));
+        for precondition in [false, true] {
+            let settings = FullDofSettings {
+                precondition,
+                ..FullDofSettings::default()
+            };
+            standing_still_balances(&s, &settings);
+        }
+    }
+
+    fn standing_still_balances(s: &Setup, settings: &FullDofSettings) {
+        let r = unbounded(|c| full_dof(&problem(s), &s.initial, settings, c));
         eprintln!("{:?}\n{:?}", r.stats, r.report);
         assert!(
             r.stats.max_force_residual < 0.005,
