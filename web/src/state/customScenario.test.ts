@@ -1,7 +1,7 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import {
-  bvhClipInfo, bvhScenario, defaultKeyFrames, fromBase64, gltfHasSkin, importKind, parseKeyFrames, sessionKey, toBase64,
+  bvhClipInfo, bvhScenario, defaultKeyFrames, fromBase64, gltfHasSkin, importKind, parseKeyFrames, rbprmScenario, sessionKey, toBase64,
   withSceneMesh,
 } from './customScenario';
 import { newProject, ProjectError, validateProject } from './Project';
@@ -27,6 +27,10 @@ describe('imported files', () => {
     expect(defaultKeyFrames(1247, 1 / 120)).toEqual([0, 120, 240]);
     expect(defaultKeyFrames(50, 1 / 120)).toEqual([0, 24, 48]);
     expect(defaultKeyFrames(2, 1 / 120)).toEqual([0, 1]);
+  });
+  it('an RB-PRM file plans with the preconditioned phase 3, as the built-in RB-PRM scenarios', () => {
+    const custom = rbprmScenario('climb.path', new Uint8Array([1]));
+    expect(custom.scenario).toMatchObject({ poses: { kind: 'rbprm' }, params: { full_dof: { precondition: true } } });
   });
   it('base64 round-trips bytes of every value', () => {
     const b = new Uint8Array(70_000).map((_, i) => (i * 31) & 255);

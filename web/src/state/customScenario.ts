@@ -126,6 +126,8 @@ export function rbprmScenario(file: string, bytes: Uint8Array, current?: Record<
       poses: { kind: 'rbprm', file: `user:${file}` },
       scene: rocketbox && current?.scene ? current.scene : { ground_z: 0 },
       frames: frameCount(4), duration_s: 4,
+      // As the built-in RB-PRM scenarios (FullDofSettings::precondition).
+      params: { full_dof: { precondition: true } },
     },
     files: { [file]: toBase64(bytes) },
   };
