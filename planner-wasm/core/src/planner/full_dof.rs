@@ -580,6 +580,27 @@ impl<'p, 'a> Objective<'p, 'a> {
         f * self.weight
     }
 
+    /// The collision terms of every sample.
+    fn collision_cost(&self) -> CollisionCost<'_> {
+        CollisionCost {
+            model: self.p.model,
+            scene: self.p.scene,
+            pairs: self.p.pairs,
+            margin: self.settings.margin,
+            self_weight: 1.0,
+        }
+    }
+
+    /// Weights of the squared force residual (per N²) and moment residual (per (N·m)²): the
+    /// balance weight over the squared body weight, the moments over the lever arm too.
+    fn balance_weights(&self) -> (f64, f64) {
+        let (st, w2) = (&self.settings, self.weight * self.weight);
+        (
+            st.balance_weight / w2,
+            st.balance_weight / (w2 * st.moment_lever * st.moment_lever),
+        )
+    }
+
     /// Puts the state at time t (normalised s in interval k) into `w.q`, `w.qd`, `w.qdd` and
     /// the held contacts' forces into `w.contacts`.
     fn load_sample(&self, x: &[f64], k: usize, t: f64, s: f64, w: &mut Work) {
@@ -621,17 +642,8 @@ impl<'p, 'a> Objective<'p, 'a> {
                 Blocks::empty()
             },
         };
-        let col = CollisionCost {
-            model,
-            scene: p.scene,
-            pairs: p.pairs,
-            margin: st.margin,
-            self_weight: 1.0,
-        };
-        let (wf, wm) = (
-            st.balance_weight / (self.weight * self.weight),
-            st.balance_weight / (self.weight * self.weight * st.moment_lever * st.moment_lever),
-        );
+        let col = self.collision_cost();
+        let (wf, wm) = self.balance_weights();
         let t0 = w.traj.times[k];
         let h = w.traj.times[k + 1] - t0;
         for (s, hw) in &self.samples[k][part] {

@@ -20,7 +20,6 @@
 use super::{Blocks, Objective, Work};
 use crate::algorithm::balance_derivatives;
 use crate::parallel::par_map;
-use crate::planner::collision_cost::CollisionCost;
 use crate::planner::keyframe_vars::Slot;
 
 impl Objective<'_, '_> {
@@ -66,17 +65,8 @@ impl Objective<'_, '_> {
         let ne = self.forces.edges;
         let held = &p.held[k];
         let mut out = Blocks::zeros(nv, held.len() * ne);
-        let col = CollisionCost {
-            model,
-            scene: p.scene,
-            pairs: p.pairs,
-            margin: st.margin,
-            self_weight: 1.0,
-        };
-        let (wf, wm) = (
-            st.balance_weight / (self.weight * self.weight),
-            st.balance_weight / (self.weight * self.weight * st.moment_lever * st.moment_lever),
-        );
+        let col = self.collision_cost();
+        let (wf, wm) = self.balance_weights();
         let row_weight = [wf, wf, wf, wm, wm, wm];
         let t0 = w.traj.times[k];
         let h = w.traj.times[k + 1] - t0;
