@@ -64,14 +64,19 @@ impl Default for PlanParams {
 }
 
 impl PlanParams {
-    /// Phase-3 settings with this run's friction and solver applied.
+    /// Phase-3 settings with this run's friction and solver applied. The paper's scheme is plain
+    /// L-BFGS-B on numerical derivatives, so `Solver::Paper` never preconditions, whatever the
+    /// scenario asks: the baseline stays the paper's.
     pub fn full_dof_settings(&self) -> FullDofSettings {
+        let paper = self.solver == Solver::Paper;
         FullDofSettings {
             friction: self.friction,
-            gradient: match self.solver {
-                Solver::Fast => Gradient::Analytic,
-                Solver::Paper => Gradient::Numerical,
+            gradient: if paper {
+                Gradient::Numerical
+            } else {
+                Gradient::Analytic
             },
+            precondition: self.full_dof.precondition && !paper,
             ..self.full_dof
         }
     }
