@@ -144,7 +144,10 @@ pub struct FullDofSettings {
     /// without it; on the motion-capture ones it needs half the iterations, but moves the arms
     /// and head (which the balance hardly sees, so their steps are long) away from the capture:
     /// walk's RMS joint error against the real frames went from 9.4° to 10.4°, worse than
-    /// phase 1's 9.5°. So the scenarios that want it say so (`public/scenarios/climb.json`).
+    /// phase 1's 9.5° (suitcase 9.6° → 10.0°). On push and iron-beam it halves the time and
+    /// keeps them closer to the capture than phase 1 (push closer than without it). So the
+    /// scenarios that want it say so (`public/scenarios/climb.json`, `push.json`,
+    /// `iron-beam.json`).
     pub precondition: bool,
     /// Curvatures below this fraction of the median one are raised to it, so a variable the cost
     /// hardly sees at the start (a force on a contact that carries nothing yet) is not given
