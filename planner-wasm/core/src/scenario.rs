@@ -61,6 +61,11 @@ pub struct ScenarioSpec {
     /// Contacts stated for particular key poses, overriding what the pose source says.
     #[serde(default)]
     pub contacts: Vec<StatedContact>,
+    /// Contact points replacing a limb's own (the character's sole or palm corners), for
+    /// surfaces smaller than the patch: a climber's foot stands on a 10 cm hold with the line
+    /// under the ball or the arch, not on a 35 cm sole.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub contact_points: Vec<ContactPointsSpec>,
     /// Planner parameters (defaults where absent).
     #[serde(default)]
     pub params: PlanParams,
@@ -168,6 +173,16 @@ pub struct StatedContact {
     /// Centre of its contact patch (world, m), when active.
     #[serde(default)]
     pub position: Option<[f64; 3]>,
+}
+
+/// A limb's contact points, in its patch frame (m; the patch plane is z = 0, x across the
+/// sole or palm, y along it, the origin where the pose files place the contact).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactPointsSpec {
+    pub limb: Limb,
+    /// 1 to 8 points, each with z = 0.
+    pub points: Vec<[f64; 3]>,
 }
 
 /// A payload carried by a limb: a box of uniform density fixed to the limb's end body.
@@ -404,6 +419,44 @@ fn check_limits(spec: &ScenarioSpec, file: &str) -> Result<()> {
             in_range(&format!("contacts[{i}].position"), p)?;
         }
     }
+    check_count(
+        file,
+        "contact_points",
+        "entries",
+        spec.contact_points.len(),
+        4,
+    )?;
+    for (i, c) in spec.contact_points.iter().enumerate() {
+        let at = format!("contact_points[{i}].points");
+        if c.points.is_empty() || c.points.len() > 8 {
+            return Err(Error::new(
+                file,
+                &at,
+                format!("needs 1 to 8 points, got {}", c.points.len()),
+            ));
+        }
+        for (k, p) in c.points.iter().enumerate() {
+            let at = format!("{at}[{k}]");
+            in_range(&at, p)?;
+            if p[2].abs() > 1e-9 {
+                return Err(Error::new(
+                    file,
+                    &at,
+                    format!(
+                        "has z = {}: contact points lie in the patch plane, z = 0",
+                        p[2]
+                    ),
+                ));
+            }
+        }
+        if spec.contact_points[..i].iter().any(|o| o.limb == c.limb) {
+            return Err(Error::new(
+                file,
+                format!("contact_points[{i}].limb"),
+                format!("the {} has contact points twice", c.limb.label()),
+            ));
+        }
+    }
     for (i, p) in spec.payloads.iter().enumerate() {
         check_name(
             file,
@@ -558,6 +611,26 @@ pub fn load_scenario(
             "poses",
             format!("a motion needs at least 2 key poses, got {}", poses.len()),
         ));
+    }
+    for (i, c) in spec.contact_points.iter().enumerate() {
+        let ee = model
+            .end_effectors
+            .iter_mut()
+            .find(|e| e.limb == c.limb)
+            .ok_or_else(|| {
+                Error::new(
+                    &spec.name,
+                    format!("contact_points[{i}].limb"),
+                    format!("the character has no {}", c.limb.label()),
+                )
+            })?;
+        character_report.push(format!(
+            "{}: {} contact points from the scenario instead of the character's {}",
+            c.limb.label(),
+            c.points.len(),
+            ee.contact_points.len()
+        ));
+        ee.contact_points = c.points.iter().map(|&p| DVec3::from(p)).collect();
     }
     for p in &spec.payloads {
         model = model.with_payload(payload(&model, p, &spec.name)?);

@@ -220,7 +220,8 @@ fn dragging_the_body_over_the_standing_foot_balances_it_with_the_foot_held() {
 #[test]
 fn the_climbing_key_poses_need_hands_that_grip() {
     // The RB-PRM climb puts the hands on the holds' faces: pushing hands cannot hold poses 13-18
-    // (the body hangs off the wall), hands that close around the holds hold every pose.
+    // (the body hangs off the wall: a hand's force would leave its cone, or pull), hands that
+    // close around the holds hold every pose.
     let sc = load("climb");
     let grips = &sc.spec.params.grip_limbs;
     assert_eq!(
@@ -237,7 +238,14 @@ fn the_climbing_key_poses_need_hands_that_grip() {
         let push = static_balance(&sc.model, &p.q, &active, &[], 0.8, 0.01).unwrap();
         if !push.balanced {
             assert!(
-                matches!(push.verdict, Verdict::LeavesCone { .. }),
+                matches!(
+                    push.verdict,
+                    Verdict::LeavesCone {
+                        limb: Limb::LeftHand | Limb::RightHand
+                    } | Verdict::WouldPull {
+                        limb: Limb::LeftHand | Limb::RightHand
+                    }
+                ),
                 "pose {i}: {push:?}"
             );
             pushing_fails.push(i);

@@ -3,6 +3,7 @@
 mod common;
 
 use common::{load, scenario_dir};
+use poise_core::model::Limb;
 use poise_core::scenario::{load_scenario, parse_scenario};
 use poise_core::Error;
 
@@ -16,6 +17,32 @@ fn rbprm_scenarios_load_with_the_papers_character_and_scenes() {
         assert_eq!(s.durations.len(), poses - 1);
         assert!((s.durations.iter().sum::<f64>() - s.spec.duration_s).abs() < 1e-9);
     }
+    // Climb's feet stand on the holds with a line across the sole under the ankle, in place of
+    // the sole's four corners, and the character report says so.
+    let climb = load("climb");
+    for ee in &climb.model.end_effectors {
+        let foot = matches!(ee.limb, Limb::LeftFoot | Limb::RightFoot);
+        assert_eq!(
+            ee.contact_points.len(),
+            if foot { 2 } else { 4 },
+            "{}",
+            ee.name
+        );
+        if foot {
+            assert!(ee
+                .contact_points
+                .iter()
+                .all(|p| p.y == 0.0 && p.x.abs() == 0.08));
+        }
+    }
+    assert!(
+        climb
+            .character_report
+            .iter()
+            .any(|l| l.starts_with("left foot: 2 contact points from the scenario")),
+        "{:?}",
+        climb.character_report
+    );
     // climb.path and dodge_short.prm state contacts; truck.prm has none (they are detected).
     assert!(load("climb").poses.iter().all(|p| p.contacts.len() == 4));
     assert!(load("truck").poses.iter().all(|p| p.contacts.is_empty()));
@@ -95,11 +122,22 @@ fn a_malformed_scenario_names_the_file_and_the_problem() {
         (e.source.as_str(), e.location.as_str()),
         ("push.json", "view_from")
     );
-    let spec = parse_scenario(
-        &std::fs::read_to_string(scenario_dir().join("climb.json")).unwrap(),
-        "climb.json",
-    )
-    .unwrap();
+    // Contact points lie in the patch plane, one entry per limb.
+    let climb = std::fs::read_to_string(scenario_dir().join("climb.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&climb).unwrap();
+    v["contact_points"][0]["points"][1] = serde_json::json!([0.0, 0.0, 0.01]);
+    let e = parse_scenario(&v.to_string(), "climb.json").unwrap_err();
+    assert_eq!(e.location, "contact_points[0].points[1]", "{e}");
+    assert!(e.message.contains("z = 0"), "{e}");
+    let mut v: serde_json::Value = serde_json::from_str(&climb).unwrap();
+    v["contact_points"][1]["limb"] = serde_json::json!("left_foot");
+    let e = parse_scenario(&v.to_string(), "climb.json").unwrap_err();
+    assert_eq!(e.location, "contact_points[1].limb", "{e}");
+    let mut v: serde_json::Value = serde_json::from_str(&climb).unwrap();
+    v["contact_points"][0]["points"] = serde_json::json!([]);
+    let e = parse_scenario(&v.to_string(), "climb.json").unwrap_err();
+    assert_eq!(e.location, "contact_points[0].points", "{e}");
+    let spec = parse_scenario(&climb, "climb.json").unwrap();
     let e = load_scenario(&spec, &|p: &str| Err(Error::new(p, "", "not found")))
         .err()
         .unwrap();
