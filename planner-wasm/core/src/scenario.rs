@@ -62,8 +62,8 @@ pub struct ScenarioSpec {
     #[serde(default)]
     pub contacts: Vec<StatedContact>,
     /// Contact points replacing a limb's own (the character's sole or palm corners), for
-    /// surfaces smaller than the patch: a climber's foot stands on a 10 cm hold with the line
-    /// under the ball or the arch, not on a 35 cm sole.
+    /// surfaces smaller than the patch: a climber's foot stands on a 10 cm hold on a line across
+    /// the sole, not on the four corners of a 35 cm sole (`public/scenarios/climb.json`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub contact_points: Vec<ContactPointsSpec>,
     /// Planner parameters (defaults where absent).
