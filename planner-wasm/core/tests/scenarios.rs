@@ -44,7 +44,7 @@ fn rbprm_scenarios_load_with_the_papers_character_and_scenes() {
         climb.character_report
     );
     // climb.path and dodge_short.prm state contacts; truck.prm has none (they are detected).
-    assert!(load("climb").poses.iter().all(|p| p.contacts.len() == 4));
+    assert!(climb.poses.iter().all(|p| p.contacts.len() == 4));
     assert!(load("truck").poses.iter().all(|p| p.contacts.is_empty()));
 }
 
@@ -124,18 +124,17 @@ fn a_malformed_scenario_names_the_file_and_the_problem() {
     );
     // Contact points lie in the patch plane, one entry per limb.
     let climb = std::fs::read_to_string(scenario_dir().join("climb.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&climb).unwrap();
-    v["contact_points"][0]["points"][1] = serde_json::json!([0.0, 0.0, 0.01]);
-    let e = parse_scenario(&v.to_string(), "climb.json").unwrap_err();
+    let broken = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut v: serde_json::Value = serde_json::from_str(&climb).unwrap();
+        edit(&mut v);
+        parse_scenario(&v.to_string(), "climb.json").unwrap_err()
+    };
+    let e = broken(&|v| v["contact_points"][0]["points"][1] = serde_json::json!([0.0, 0.0, 0.01]));
     assert_eq!(e.location, "contact_points[0].points[1]", "{e}");
     assert!(e.message.contains("z = 0"), "{e}");
-    let mut v: serde_json::Value = serde_json::from_str(&climb).unwrap();
-    v["contact_points"][1]["limb"] = serde_json::json!("left_foot");
-    let e = parse_scenario(&v.to_string(), "climb.json").unwrap_err();
+    let e = broken(&|v| v["contact_points"][1]["limb"] = serde_json::json!("left_foot"));
     assert_eq!(e.location, "contact_points[1].limb", "{e}");
-    let mut v: serde_json::Value = serde_json::from_str(&climb).unwrap();
-    v["contact_points"][0]["points"] = serde_json::json!([]);
-    let e = parse_scenario(&v.to_string(), "climb.json").unwrap_err();
+    let e = broken(&|v| v["contact_points"][0]["points"] = serde_json::json!([]));
     assert_eq!(e.location, "contact_points[0].points", "{e}");
     let spec = parse_scenario(&climb, "climb.json").unwrap();
     let e = load_scenario(&spec, &|p: &str| Err(Error::new(p, "", "not found")))
