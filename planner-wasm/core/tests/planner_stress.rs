@@ -88,8 +88,19 @@ fn infeasible_support_ends_with_a_diagnosis() {
     }
     let (r, secs) = plan(&sc, &params(&sc));
     let out = r.unwrap().output;
-    println!("infeasible: {secs:.2} s, {:?}", out.diagnostics);
+    println!(
+        "infeasible: {secs:.2} s, phase 3 {} after {} iterations, {:?}",
+        out.phase3_stop, out.phase3_iterations, out.diagnostics
+    );
     assert_diagnosis(&out.diagnostics, &["segment 0", "cannot balance"]);
+    // Phase 3 gives up once its worst residual stops improving, not at its last iteration.
+    let most = params(&sc).full_dof.max_iterations;
+    assert_eq!(out.phase3_stop, "QualityStalled");
+    assert!(
+        out.phase3_iterations < most,
+        "{} of {most} iterations",
+        out.phase3_iterations
+    );
 }
 
 #[test]

@@ -52,6 +52,7 @@ use crate::scene::Scene;
 use crate::trajectory::{HermiteWeights, Trajectory};
 
 mod curvature;
+mod stall;
 
 /// A contact point of an end-effector, fixed on a body.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -158,6 +159,15 @@ pub struct FullDofSettings {
     pub stop_force_residual: f64,
     pub stop_slip: f64,
     pub stop_penetration: f64,
+    /// Stop early, too, once none of those three worst values (best so far) that is still over
+    /// twice its bar has improved by the fraction `stall_improvement` in the last
+    /// `stall_window` iterations (0: never). A problem that cannot be balanced stops there
+    /// instead of running every iteration for nothing the metrics show: the truck's worst
+    /// residual is 1.95 × its weight after 59 iterations and 1.83 after 300. A run on its way
+    /// (climb and crawl improve at least 8 % per 50 iterations) is not stopped; see
+    /// `full_dof::stall`.
+    pub stall_window: usize,
+    pub stall_improvement: f64,
     pub gradient: Gradient,
 }
 
@@ -190,6 +200,8 @@ impl Default for FullDofSettings {
             stop_force_residual: 0.01,
             stop_slip: 0.0015,
             stop_penetration: 0.0005,
+            stall_window: 50,
+            stall_improvement: 0.02,
             gradient: Gradient::Analytic,
         }
     }
@@ -281,6 +293,9 @@ pub struct FullDofResult {
     /// True when it stopped because the quality bars of the settings were reached (residual,
     /// slip and penetration below `stop_*`); the report's stop is then `Interrupted` too.
     pub reached: bool,
+    /// True when it stopped because those three stopped improving far from their bars
+    /// (`FullDofSettings::stall_window`); the report's stop is then `Interrupted` too.
+    pub stalled: bool,
 }
 
 /// Contact forces over the trajectory: per keyframe interval, the world force of each held
@@ -1127,6 +1142,16 @@ pub fn full_dof(
     }
     let last = Cell::new(FullDofStats::default());
     let reached = Cell::new(false);
+    let stalled = Cell::new(false);
+    let mut watch = stall::StallWatch::new(
+        settings.stall_window,
+        settings.stall_improvement,
+        [
+            settings.stop_force_residual,
+            settings.stop_slip,
+            settings.stop_penetration,
+        ],
+    );
     let lb = LbfgsbSettings {
         max_iterations: settings.max_iterations,
         memory: settings.memory,
@@ -1206,7 +1231,9 @@ pub fn full_dof(
                 && s.max_slip <= settings.stop_slip
                 && s.max_penetration <= settings.stop_penetration;
             reached.set(done);
-            if done || control.should_stop() {
+            stalled
+                .set(!done && watch.stalled([s.max_force_residual, s.max_slip, s.max_penetration]));
+            if done || stalled.get() || control.should_stop() {
                 ControlFlow::Break(())
             } else {
                 ControlFlow::Continue(())
@@ -1228,6 +1255,7 @@ pub fn full_dof(
         stats,
         report,
         reached: reached.get(),
+        stalled: stalled.get(),
     }
 }
 

@@ -164,7 +164,9 @@ pub struct PlanOutput {
     pub force_coefficients: ForceCoefficients,
     pub phase3_iterations: usize,
     /// Why phase 3 stopped: "Reached" (the quality bars of `FullDofSettings::stop_*`),
-    /// "MaxIterations", "Interrupted" (time budget or cancel), or another L-BFGS-B stop.
+    /// "QualityStalled" (the worst residual, slip and penetration stopped improving far from
+    /// those bars: `FullDofSettings::stall_window`), "MaxIterations", "Interrupted" (time budget
+    /// or cancel), or another L-BFGS-B stop.
     pub phase3_stop: String,
     pub timings: Timings,
     /// True when the run was cancelled (the result is the best so far).
@@ -430,6 +432,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         phase3_iterations: result.as_ref().map_or(0, |r| r.report.iterations),
         phase3_stop: match &result {
             Some(r) if r.reached => "Reached".to_string(),
+            Some(r) if r.stalled => "QualityStalled".to_string(),
             Some(r) => format!("{:?}", r.report.stop),
             None => "Interrupted".to_string(),
         },
