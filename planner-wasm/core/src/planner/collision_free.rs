@@ -79,7 +79,8 @@ pub struct SegmentFreedom {
 /// How one segment came out.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SegmentReport {
-    /// Deepest penetration over the segment's samples before phase 2 (m).
+    /// Deepest penetration over the segment's samples before phase 2 (m), of the capsules
+    /// and pairs phase 2 can move apart there (`movable_terms`; the metrics count all).
     pub penetration_before: f64,
     /// ... and after (m).
     pub penetration_after: f64,
@@ -90,7 +91,8 @@ pub struct SegmentReport {
     pub chosen: usize,
     /// L-BFGS iterations summed over starts.
     pub iterations: usize,
-    /// Whether the kept trajectory is collision-free (penetration ≤ tolerance).
+    /// Whether the kept trajectory is collision-free as far as phase 2 can make it
+    /// (`penetration_after` ≤ tolerance).
     pub collision_free: bool,
 }
 
@@ -175,6 +177,32 @@ fn segment_samples(
         .collect()
 }
 
+/// The collision terms phase 2 can change in a segment: a capsule no free joint moves (the
+/// torso, while only the arms move) keeps every scene term it has, and a pair of two such
+/// capsules keeps its distance, so they are constants. Left in, a torso inside the truck's
+/// wall stays the segment's deepest penetration whatever the arms do, and phase 2 runs every
+/// restart to its cap for nothing; phase 3, which moves the whole body, takes them (the metrics
+/// count them). Returns the scene skip list (in contact, or unmoved) and the pairs kept.
+fn movable_terms(
+    model: &Model,
+    seg: &SegmentFreedom,
+    mut pairs: SelfCollisionPairs,
+) -> (Vec<bool>, SelfCollisionPairs) {
+    let moved: Vec<bool> = model
+        .capsules
+        .iter()
+        .map(|c| (0..model.nv()).any(|k| seg.free_joints[k] && model.is_ancestor(k, c.joint)))
+        .collect();
+    let skip = seg
+        .skip_scene
+        .iter()
+        .zip(&moved)
+        .map(|(&contact, &m)| contact || !m)
+        .collect();
+    pairs.pairs.retain(|&(i, j)| moved[i] || moved[j]);
+    (skip, pairs)
+}
+
 /// The self-collision pairs phase 2 works on in a segment: the problem's, less those that
 /// already penetrate at one of the segment's key poses `ends`. Phase 2 cannot move a key pose,
 /// and the only way its free chains have to pull such a pair apart between the key poses is to
@@ -223,7 +251,8 @@ struct SegmentObjective<'p, 'a> {
     vars: KeyframeVars,
     samples: Vec<(usize, HermiteWeights, f64)>,
     x0: Vec<f64>,
-    skip: &'p [bool],
+    /// Per capsule: left out of the scene terms (in contact, or not moved by the free joints).
+    skip: Vec<bool>,
     settings: CollisionFreeSettings,
     /// The segment's key keyframes (a, b).
     span: (usize, usize),
@@ -270,7 +299,7 @@ impl SegmentObjective<'_, '_> {
             let scale = self.settings.collision_weight * inv_n;
             let r = cost_fn.evaluate(
                 &w.data,
-                self.skip,
+                &self.skip,
                 &mut w.col,
                 grad.is_some().then_some((&mut w.gq[..], scale)),
             );
@@ -326,13 +355,18 @@ fn solve_segment(
         i > a && i < b && seg.free_joints[c]
     });
     let samples = segment_samples(problem, initial, j);
+    let (skip, pairs) = movable_terms(
+        model,
+        seg,
+        pairs_apart_at_key_poses(model, problem.pairs, [initial.q_at(a), initial.q_at(b)]),
+    );
     let objective = SegmentObjective {
         problem,
-        pairs: pairs_apart_at_key_poses(model, problem.pairs, [initial.q_at(a), initial.q_at(b)]),
+        pairs,
         x0: vars.gather(initial),
         vars,
         samples,
-        skip: &seg.skip_scene,
+        skip,
         settings: *settings,
         span: (a, b),
     };
@@ -577,7 +611,7 @@ mod tests {
         let pairs = SelfCollisionPairs::new(model);
         let segments = [SegmentFreedom {
             free_joints: (0..model.nv()).map(|j| j >= 6).collect(),
-            skip_scene: vec![false; 2],
+            skip_scene: vec![false; model.capsules.len()],
         }];
         let sample_times = arm_times();
         let problem = CollisionFreeProblem {
@@ -713,5 +747,34 @@ mod tests {
         let init = arm_segment(&model, [-0.6, 0.0], [0.6, 0.0], 2);
         let kept = pairs_apart_at_key_poses(&model, &pairs, [init.q_at(0), init.q_at(3)]);
         assert_eq!(kept.pairs, pairs.pairs);
+    }
+
+    #[test]
+    fn what_no_free_joint_moves_is_left_to_phase_3() {
+        // The "torso" (on the base, which phase 2 does not move) stands inside a box for the
+        // whole segment, while the arm moves high above it: phase 2 can change nothing there,
+        // so it does nothing, instead of restarting to its cap.
+        let model = arm_and_torso(0.05);
+        let scene = one_box(DVec3::new(0.6, 0.0, 0.0), DVec3::splat(0.1));
+        let seg = SegmentFreedom {
+            free_joints: (0..model.nv()).map(|j| j >= 6).collect(),
+            skip_scene: vec![false; 3],
+        };
+        let pairs = SelfCollisionPairs::new(&model);
+        let (skip, kept) = movable_terms(&model, &seg, pairs.clone());
+        assert_eq!(skip, vec![false, false, true]);
+        assert_eq!(kept.pairs, pairs.pairs, "each pair has an arm capsule");
+        let init = arm_segment(&model, [-1.2, 0.0], [-0.6, 0.0], 2);
+        let (out, rep) = plan_arm(&model, &scene, &init, &CollisionFreeSettings::default());
+        assert_eq!((rep[0].starts, rep[0].iterations), (1, 0), "{:?}", rep[0]);
+        assert!(rep[0].collision_free, "{:?}", rep[0]);
+        assert_eq!(out, init);
+        // The same torso with the base free too: phase 2 sees it, and tries.
+        let seg = SegmentFreedom {
+            free_joints: vec![true; model.nv()],
+            skip_scene: vec![false; 3],
+        };
+        let (skip, _) = movable_terms(&model, &seg, pairs);
+        assert_eq!(skip, vec![false; 3]);
     }
 }
