@@ -191,7 +191,10 @@ fn movable_terms(
     let moved: Vec<bool> = model
         .capsules
         .iter()
-        .map(|c| (0..model.nv()).any(|k| seg.free_joints[k] && model.is_ancestor(k, c.joint)))
+        .map(|c| {
+            std::iter::successors(Some(c.joint), |&j| model.joints[j].parent)
+                .any(|j| seg.free_joints[j])
+        })
         .collect();
     let skip = seg
         .skip_scene

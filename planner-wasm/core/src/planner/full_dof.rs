@@ -290,12 +290,18 @@ pub struct FullDofResult {
     pub stats: FullDofStats,
     /// The optimiser's report.
     pub report: LbfgsbReport,
-    /// True when it stopped because the quality bars of the settings were reached (residual,
-    /// slip and penetration below `stop_*`); the report's stop is then `Interrupted` too.
-    pub reached: bool,
-    /// True when it stopped because those three stopped improving far from their bars
-    /// (`FullDofSettings::stall_window`); the report's stop is then `Interrupted` too.
-    pub stalled: bool,
+    /// Why it stopped before the optimiser would have, if it did (the report's stop is then
+    /// `Interrupted`, as for a cancel).
+    pub early_stop: Option<EarlyStop>,
+}
+
+/// A stop of phase 3 on its own quality, not the optimiser's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EarlyStop {
+    /// The worst residual, slip and penetration are all below their bars (`stop_*`).
+    Reached,
+    /// Those three stopped improving far from their bars (`FullDofSettings::stall_window`).
+    QualityStalled,
 }
 
 /// Contact forces over the trajectory: per keyframe interval, the world force of each held
@@ -1141,8 +1147,7 @@ pub fn full_dof(
         }
     }
     let last = Cell::new(FullDofStats::default());
-    let reached = Cell::new(false);
-    let stalled = Cell::new(false);
+    let early_stop = Cell::new(None);
     let mut watch = stall::StallWatch::new(
         settings.stall_window,
         settings.stall_improvement,
@@ -1230,10 +1235,14 @@ pub fn full_dof(
             let done = s.max_force_residual <= settings.stop_force_residual
                 && s.max_slip <= settings.stop_slip
                 && s.max_penetration <= settings.stop_penetration;
-            reached.set(done);
-            stalled
-                .set(!done && watch.stalled([s.max_force_residual, s.max_slip, s.max_penetration]));
-            if done || stalled.get() || control.should_stop() {
+            early_stop.set(if done {
+                Some(EarlyStop::Reached)
+            } else if watch.stalled([s.max_force_residual, s.max_slip, s.max_penetration]) {
+                Some(EarlyStop::QualityStalled)
+            } else {
+                None
+            });
+            if early_stop.get().is_some() || control.should_stop() {
                 ControlFlow::Break(())
             } else {
                 ControlFlow::Continue(())
@@ -1254,8 +1263,7 @@ pub fn full_dof(
         coefficients: obj.coefficients(&x),
         stats,
         report,
-        reached: reached.get(),
-        stalled: stalled.get(),
+        early_stop: early_stop.get(),
     }
 }
 

@@ -431,9 +431,10 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
             .map_or_else(Default::default, |r| r.coefficients.clone()),
         phase3_iterations: result.as_ref().map_or(0, |r| r.report.iterations),
         phase3_stop: match &result {
-            Some(r) if r.reached => "Reached".to_string(),
-            Some(r) if r.stalled => "QualityStalled".to_string(),
-            Some(r) => format!("{:?}", r.report.stop),
+            Some(r) => match r.early_stop {
+                Some(e) => format!("{e:?}"),
+                None => format!("{:?}", r.report.stop),
+            },
             None => "Interrupted".to_string(),
         },
         timings: Timings {
