@@ -112,7 +112,13 @@ pub struct FullDofSettings {
     pub default_torque_scale: f64,
     /// Slip weight (1/m²).
     pub slip_weight: f64,
-    /// Collision weight (1/m²).
+    /// Collision weight (1/m²). The RB-PRM scenarios whose key poses come from a kinematic
+    /// planner with shins and thighs inside the holds (`public/scenarios/climb.json`,
+    /// `crawl.json`) set 1e6: at the default 1e4 phase 3 traded penetration for balance, and
+    /// 172 of climb's 481 frames (crawl: 53 of 609) ended more than 1 mm inside the scene; at 1e6,
+    /// 1 (crawl: 8), for a worst force residual of 7.8 % of body weight instead of 4.3 (crawl:
+    /// 9.9 instead of 10.5). Truck (its slip doubled) and the motion-capture scenarios (nothing
+    /// penetrates there) keep the default.
     pub collision_weight: f64,
     /// Collision margin (m).
     pub margin: f64,
