@@ -25,7 +25,7 @@ build() { # variant, toolchain, features, rustflags, extra cargo args...
 JSON
 }
 
-MT_FLAGS="-C target-feature=+atomics,+bulk-memory,+mutable-globals"
+MT_FLAGS="-C target-feature=+atomics,+bulk-memory,+mutable-globals,+simd128"
 for a in --shared-memory --max-memory=1073741824 --import-memory --export=__heap_base \
          --export=__wasm_init_tls --export=__tls_size --export=__tls_align --export=__tls_base; do
   MT_FLAGS="$MT_FLAGS -C link-arg=$a"
@@ -35,7 +35,7 @@ variants=${1:-"mt st"}
 for v in $variants; do
   case $v in
     mt) build mt nightly threads "$MT_FLAGS" -Z build-std=panic_abort,std ;;
-    st) build st stable "" "" ;;
+    st) build st stable "" "-C target-feature=+simd128" ;;
     *) echo "unknown variant $v (mt or st)"; exit 2 ;;
   esac
 done
