@@ -246,6 +246,8 @@ fn two_loop(
     let mut yd = sd;
     for j in 0..k {
         let b = rho[j] * yd;
+        // The last pass's product is not used; it reads y once more rather than need a kernel
+        // without one.
         let next = y_hist.get(j + 1).unwrap_or(&y_hist[j]);
         yd = axpy_scale_dot(alpha[j] - b, &s_hist[j], d, mask, 1.0, next);
     }
