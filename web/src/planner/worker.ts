@@ -18,6 +18,7 @@ import type { KeyContact, Project } from '../state/Project';
 import type { CharacterInfo, Motion } from './motion';
 import { fromBase64 } from '../state/customScenario';
 import { planParams } from '../state/planParams';
+import { plannerUnsupported } from './support';
 import type {
   CheckReport, CustomLoad, DragReply, ExportFile, ExportFormat, LoadedScenario, PlannerInfo, PlanReport, PlanResult, Progress, Reply,
   Request, RequestKind, SceneMesh, PoseMotion, SessionKeyPose,
@@ -86,6 +87,8 @@ async function loadSingle(): Promise<WasmModule> {
 const THREADED_BUNDLED = import.meta.env.MODE !== 'embed';
 
 async function load(): Promise<{ wasm: WasmModule; info: PlannerInfo }> {
+  const unsupported = await plannerUnsupported();
+  if (unsupported) throw new Error(`the planner cannot start: ${unsupported}`);
   const isolated = self.crossOriginIsolated === true && typeof SharedArrayBuffer !== 'undefined';
   let wasm: WasmModule | null = null;
   let fallbackReason: string | undefined;
