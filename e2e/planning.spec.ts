@@ -216,9 +216,9 @@ for (const isolated of [true, false]) {
     const t0 = Date.now();
     await page.getByRole('button', { name: 'Cancel' }).click();
     // Far sooner than the plan would have ended (climb takes 10–25 s here): a cancel that waited
-    // for the plan would fail. How soon is timed, not asserted: on a slow 2-core guest 0.6 s when
-    // the cancel lands in phase 2 (its collision-free snapshot is measured then), 0.3 s in phase 3
-    // (a third of it copying and drawing the result).
+    // for the plan would fail. How soon is timed, not asserted: on a slow 2-core guest 0.3–0.45 s,
+    // of which the planner's own stop (below) is 25–40 ms; the rest is the page's: the click and
+    // the cancel message waiting for busy threads, copying the result out and drawing it.
     await expect(status(page)).toHaveAttribute('data-notice', 'cancelled', { timeout: 5000 });
     const stopMs = Date.now() - t0;
     console.log(`cancel (${isolated ? 'threads' : 'single'}): ${stopMs} ms from the click to the cancelled notice`);
@@ -230,6 +230,10 @@ for (const isolated of [true, false]) {
       expect(r.cancelled).toBe(true);
       expect(r.report.phase3?.iterations ?? 0).toBeLessThan(300); // it stopped before phase 3's end
       expect(r.report.cancelled).toBe(true);
+      // The planner's own part of it: from the worker's cancel to the plan's return.
+      expect(r.report.cancel_to_return_ms).toBeGreaterThanOrEqual(0);
+      console.log(`cancel (threads): the planner returned ${r.report.cancel_to_return_ms} ms after the worker's cancel`);
+      testInfo.annotations.push({ type: 'timing', description: `the planner stopped in ${r.report.cancel_to_return_ms} ms` });
       await expect(page.getByRole('region', { name: /^Cancelled/ })).toBeVisible();
       expect(await poise(page).get('player.ghosts')).toEqual(['initial', 'collision-free']);
     }

@@ -161,7 +161,7 @@ pub fn write_files(
     write(dir, "motion.bvh", bvh.as_bytes())?;
     let glb = motion_glb(model, &out.samples, &sc.spec.name).map_err(|e| e.to_string())?;
     write(dir, "motion.glb", &glb)?;
-    let playable = snapshot_arrays(model, out, &out.final_, run.params.friction);
+    let playable = snapshot_arrays(out, &out.final_, run.params.friction);
     let playable = motion_json(&sc.spec.name, model, &sc.scene, &playable);
     write(dir, "motion.json", playable.to_string().as_bytes())?;
     Ok(())

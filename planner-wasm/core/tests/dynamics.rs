@@ -283,6 +283,9 @@ fn com_jacobian_matches_finite_differences_and_velocity() {
         let c = com_jacobian(&model, &mut data, &q);
         let c2 = center_of_mass(&model, &mut scratch, &q);
         assert!((c - c2).length() < 1e-12);
+        // From the placements forward kinematics left, without recomputing them.
+        forward_kinematics(&model, &mut scratch, &q);
+        assert!((center_of_mass_placed(&model, &scratch) - c2).length() < 1e-12);
         assert!((data.mass - model.total_mass()).abs() < 1e-12);
         let numeric = fd(&q, 3, |x, y| {
             y.copy_from_slice(&center_of_mass(&model, &mut scratch, x).to_array())

@@ -19,7 +19,7 @@ use poise_core::io::{
 use poise_core::model::Limb;
 use poise_core::planner::control::{Control, Progress};
 use poise_core::planner::display::{
-    character_value, motion_arrays, scene_display, snapshot_arrays, MotionArrays,
+    character_value, display_frames, motion_arrays, scene_display, snapshot_arrays, MotionArrays,
 };
 use poise_core::planner::metrics::FrameContacts;
 use poise_core::planner::params::{PlanParams, Solver};
@@ -89,6 +89,10 @@ struct Job {
     /// The parameters the plan runs with.
     params: PlanParams,
     cancel: AtomicBool,
+    /// When `cancel` was first called and when the plan returned (`Date.now()`, ms): the
+    /// planner's own stop time, reported as `cancel_to_return_ms` in `finish`'s JSON.
+    cancelled_at: Mutex<Option<f64>>,
+    returned_at: Mutex<Option<f64>>,
     progress: Mutex<Option<Progress>>,
     result: Mutex<Option<Result<ScenarioPlan, Error>>>,
 }
@@ -315,10 +319,11 @@ impl Session {
         let zeros = [0.0];
         let residual = [balance.residual_pct_weight];
         let moment = [balance.moment_residual.length()];
+        let display = display_frames(model, std::slice::from_ref(&q));
         let o = motion_object(&motion_arrays(
-            model,
             &[0.0],
             &[q],
+            display,
             std::slice::from_ref(&fc),
             self.params.friction,
             [&zeros, &zeros, &residual, &moment, &zeros],
@@ -388,6 +393,8 @@ impl Session {
         let job = Arc::new(Job {
             params: params.clone(),
             cancel: AtomicBool::new(false),
+            cancelled_at: Mutex::new(None),
+            returned_at: Mutex::new(None),
             progress: Mutex::new(None),
             result: Mutex::new(None),
         });
@@ -410,6 +417,9 @@ impl Session {
                 progress: &progress,
             };
             let r = plan_scenario_warm(&sc, &params, warm.as_deref(), &control);
+            if let Ok(mut at) = job.returned_at.lock() {
+                *at = Some(now());
+            }
             if let Ok(mut slot) = job.result.lock() {
                 *slot = Some(r);
             }
@@ -434,6 +444,9 @@ impl Session {
     /// Asks the running plan to stop; it returns its best result so far.
     pub fn cancel(&self) {
         if let Some(job) = &self.job {
+            if let Ok(mut at) = job.cancelled_at.lock() {
+                at.get_or_insert_with(js_sys::Date::now);
+            }
             job.cancel.store(true, Ordering::Relaxed);
         }
     }
@@ -467,6 +480,15 @@ impl Session {
             // The plan's plain-language findings, when result_json does not carry them itself.
             o.entry("diagnostics")
                 .or_insert_with(|| serde_json::json!(plan.output.diagnostics));
+            // How long the planner took to stop after `cancel` (ms), when it was cancelled.
+            let at = |m: &Mutex<Option<f64>>| m.lock().ok().and_then(|t| *t);
+            if let (true, Some(c), Some(r)) = (
+                plan.output.cancelled,
+                at(&job.cancelled_at),
+                at(&job.returned_at),
+            ) {
+                o.insert("cancel_to_return_ms".into(), serde_json::json!(r - c));
+            }
         }
         let json = value.to_string();
         self.warm = (!plan.output.cancelled).then(|| {
@@ -494,7 +516,6 @@ impl Session {
             _ => return Err(JsError::new(&format!("unknown motion \"{which}\""))),
         };
         Ok(motion_object(&snapshot_arrays(
-            &self.sc.model,
             out,
             snap,
             self.last_params.friction,
@@ -529,12 +550,8 @@ impl Session {
             }
             "json" => self.last_result.clone().into_bytes(),
             "motion" => {
-                let m = snapshot_arrays(
-                    model,
-                    &plan.output,
-                    &plan.output.final_,
-                    self.last_params.friction,
-                );
+                let m =
+                    snapshot_arrays(&plan.output, &plan.output.final_, self.last_params.friction);
                 motion_json(&self.sc.spec.name, model, &self.sc.scene, &m)
                     .to_string()
                     .into_bytes()

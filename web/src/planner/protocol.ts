@@ -210,6 +210,8 @@ export interface PlanReport {
   timings_ms: { phase1: number; phase2: number; phase3: number; metrics: number; total: number };
   metrics: PlanMetrics;
   cancelled: boolean;
+  /** Threaded build, a cancelled plan: ms from the worker's cancel to the planner's return. */
+  cancel_to_return_ms?: number;
   diagnostics?: string[];
   /** Phase 3: the segments it optimised (a re-plan after an edit keeps the others as they were). */
   phase3?: { iterations: number; stop: string; reoptimised_segments?: number[] };

@@ -30,6 +30,21 @@ pub fn center_of_mass(model: &Model, data: &mut Data, q: &[f64]) -> glam::DVec3 
     data.com
 }
 
+/// Centre of mass (m, world) of the placements already in `data.omi` (after forward
+/// kinematics), without recomputing them; the origin for a massless model.
+pub fn center_of_mass_placed(model: &Model, data: &Data) -> glam::DVec3 {
+    let (mut mass, mut moment) = (0.0, glam::DVec3::ZERO);
+    for (joint, pose) in model.joints.iter().zip(&data.omi) {
+        mass += joint.body.mass;
+        moment += pose.transform_point3(joint.body.com) * joint.body.mass;
+    }
+    if mass > 0.0 {
+        moment / mass
+    } else {
+        glam::DVec3::ZERO
+    }
+}
+
 /// Fills `data.sub_mass` and `data.sub_first_moment` from `data.omi` (subtree sums).
 pub(crate) fn subtree_mass(model: &Model, data: &mut Data) {
     let nv = model.nv();

@@ -16,7 +16,7 @@ pub mod rnea_derivatives;
 pub use balance::{actuated_count, balance_residual, joint_torques};
 pub use balance_derivatives::{balance_contact_derivative, balance_derivatives};
 pub use centroidal::{centroidal_momentum, centroidal_momentum_derivative};
-pub use com::{center_of_mass, com_jacobian};
+pub use com::{center_of_mass, center_of_mass_placed, com_jacobian};
 pub use contact::ContactForce;
 pub use crba::crba;
 pub use jacobian::{frame_jacobian, point_jacobian, world_point_jacobian};

@@ -3,10 +3,10 @@
 //! triangles, as flat row-major arrays (the layout of `web/src/planner/motion.ts`). The wasm
 //! session hands these to the page; `io::motion_json` writes them to a file.
 
-use glam::DQuat;
+use glam::{DQuat, DVec3};
 use serde_json::{json, Value};
 
-use crate::algorithm::center_of_mass;
+use crate::algorithm::{center_of_mass_placed, forward_kinematics};
 use crate::data::Data;
 use crate::model::Model;
 use crate::parallel::par_map_init;
@@ -29,30 +29,42 @@ pub fn display_frames(model: &Model, qs: &[Vec<f64>]) -> DisplayFrames {
         qs,
         || Data::new(model),
         |data, q| {
-            // The centre of mass places every body on its way (`data.omi`).
-            let c = center_of_mass(model, data, q);
-            let mut poses = Vec::with_capacity(data.omi.len() * 7);
-            for pose in &data.omi {
-                let r = DQuat::from_mat3(&pose.matrix3).normalize();
-                poses.extend([
-                    pose.translation.x,
-                    pose.translation.y,
-                    pose.translation.z,
-                    r.x,
-                    r.y,
-                    r.z,
-                    r.w,
-                ]);
-            }
-            (poses, c)
+            forward_kinematics(model, data, q);
+            (body_poses(data), center_of_mass_placed(model, data))
         },
     );
-    let mut out = DisplayFrames::default();
-    for (poses, c) in rows {
-        out.body_poses.extend(poses);
-        out.com.extend([c.x, c.y, c.z]);
+    DisplayFrames::from_rows(rows)
+}
+
+/// Every body's pose (origin, then quaternion x, y, z, w; world frame) from the placements
+/// forward kinematics left in `data.omi`: one frame of `DisplayFrames::body_poses`.
+pub fn body_poses(data: &Data) -> Vec<f64> {
+    let mut poses = Vec::with_capacity(data.omi.len() * 7);
+    for pose in &data.omi {
+        let r = DQuat::from_mat3(&pose.matrix3).normalize();
+        poses.extend([
+            pose.translation.x,
+            pose.translation.y,
+            pose.translation.z,
+            r.x,
+            r.y,
+            r.z,
+            r.w,
+        ]);
     }
-    out
+    poses
+}
+
+impl DisplayFrames {
+    /// The frames of per-frame rows (`body_poses`, centre of mass), in order.
+    pub fn from_rows(rows: impl IntoIterator<Item = (Vec<f64>, DVec3)>) -> DisplayFrames {
+        let mut out = DisplayFrames::default();
+        for (poses, c) in rows {
+            out.body_poses.extend(poses);
+            out.com.extend([c.x, c.y, c.z]);
+        }
+        out
+    }
 }
 
 /// The per-frame metrics a viewer shows, each `frames` long: penetration into the scene (m),
@@ -85,12 +97,13 @@ pub struct MotionArrays {
     pub metrics: [Vec<f64>; 5],
 }
 
-/// The viewer's arrays for configurations `qs` at `times` with their contacts (one
-/// `FrameContacts` per frame), friction coefficient `mu` and per-frame metrics.
+/// The viewer's arrays for configurations `qs` at `times` with their body poses (`display`,
+/// as `display_frames` gives them), contacts (one `FrameContacts` per frame), friction
+/// coefficient `mu` and per-frame metrics.
 pub fn motion_arrays(
-    model: &Model,
     times: &[f64],
     qs: &[Vec<f64>],
+    display: DisplayFrames,
     contacts: &[FrameContacts],
     mu: f64,
     metrics: ShownMetrics,
@@ -104,7 +117,7 @@ pub fn motion_arrays(
     MotionArrays {
         times: times.to_vec(),
         q: qs.iter().flat_map(|q| q.iter().copied()).collect(),
-        display: display_frames(model, qs),
+        display,
         contact_positions: flat3(&|c| &c.positions),
         contact_forces: flat3(&|c| &c.forces),
         contact_active: contacts
@@ -130,8 +143,8 @@ pub fn motion_arrays(
 }
 
 /// The viewer's arrays of a plan's snapshot (initial, collision-free or final), sampled at the
-/// plan's output times.
-pub fn snapshot_arrays(model: &Model, out: &PlanOutput, snap: &Snapshot, mu: f64) -> MotionArrays {
+/// plan's output times; its body poses are those its metrics were measured with.
+pub fn snapshot_arrays(out: &PlanOutput, snap: &Snapshot, mu: f64) -> MotionArrays {
     let qs: Vec<Vec<f64>> = out
         .times
         .iter()
@@ -139,9 +152,9 @@ pub fn snapshot_arrays(model: &Model, out: &PlanOutput, snap: &Snapshot, mu: f64
         .collect();
     let pf = &snap.per_frame;
     motion_arrays(
-        model,
         &out.times,
         &qs,
+        snap.display.clone(),
         &snap.contacts,
         mu,
         [

@@ -9,7 +9,7 @@
 use glam::DVec3;
 use serde::Serialize;
 
-use crate::algorithm::{balance_residual, forward_kinematics, ContactForce};
+use crate::algorithm::{balance_residual, center_of_mass_placed, forward_kinematics, ContactForce};
 use crate::collision::SelfCollisionPairs;
 use crate::data::Data;
 use crate::model::Model;
@@ -18,6 +18,7 @@ use crate::planner::collision_cost::{CollisionCost, CollisionWorkspace};
 use crate::planner::contact_forces::{
     solve_contact_forces, ContactPoint, ForceSettings, ForceWorkspace,
 };
+use crate::planner::display::{body_poses, DisplayFrames};
 use crate::planner::full_dof::{BodyPoint, ForceTrajectory, HeldContact};
 use crate::scene::Scene;
 use crate::trajectory::Trajectory;
@@ -133,15 +134,23 @@ struct Workspace {
     contacts: Vec<ContactForce>,
 }
 
-/// Measures `traj` at `times`; returns the metrics and the contacts of each frame. Frames are
-/// measured in parallel, each on its own (a frame's numbers do not depend on the others or on
-/// the thread count).
+/// What `measure` finds in a motion, one entry per frame where it is per frame.
+pub struct Measurement {
+    pub per_frame: FrameMetrics,
+    pub summary: SummaryMetrics,
+    pub contacts: Vec<FrameContacts>,
+    /// Every body's pose and the centre of mass (for a viewer; the kinematics the metrics used).
+    pub display: DisplayFrames,
+}
+
+/// Measures `traj` at `times`. Frames are measured in parallel, each on its own (a frame's
+/// numbers do not depend on the others or on the thread count).
 pub fn measure(
     p: &MetricsProblem,
     traj: &Trajectory,
     times: &[f64],
     forces: ForceSource,
-) -> (FrameMetrics, SummaryMetrics, Vec<FrameContacts>) {
+) -> Measurement {
     let rows = par_map_init(
         times,
         || Workspace {
@@ -154,7 +163,9 @@ pub fn measure(
     );
     let mut m = FrameMetrics::default();
     let mut frames = Vec::with_capacity(times.len());
-    for (r, fc) in rows {
+    let mut placed = Vec::with_capacity(times.len());
+    for (r, fc, poses) in rows {
+        placed.push(poses);
         m.penetration_m.push(r.penetration);
         m.self_penetration_m.push(r.self_penetration);
         m.force_residual_pct_weight.push(r.force_residual_pct);
@@ -169,17 +180,22 @@ pub fn measure(
         frames.push(fc);
     }
     let summary = summarize(p.model, &m);
-    (m, summary, frames)
+    Measurement {
+        per_frame: m,
+        summary,
+        contacts: frames,
+        display: DisplayFrames::from_rows(placed),
+    }
 }
 
-/// The metrics and contacts of the frame at time `t`.
+/// The metrics, contacts, body poses and centre of mass of the frame at time `t`.
 fn measure_frame(
     p: &MetricsProblem,
     traj: &Trajectory,
     t: f64,
     forces: &ForceSource,
     w: &mut Workspace,
-) -> (FrameRow, FrameContacts) {
+) -> (FrameRow, FrameContacts, (Vec<f64>, DVec3)) {
     let model = p.model;
     let weight = model.total_mass() * model.gravity.length();
     let col = CollisionCost {
@@ -193,6 +209,7 @@ fn measure_frame(
     let s = traj.eval(t);
     let (k, u) = traj.locate(t);
     forward_kinematics(model, data, &s.q);
+    let placed = (body_poses(data), center_of_mass_placed(model, data));
     let held = &p.held[k];
     let mut fc = FrameContacts {
         positions: p
@@ -289,7 +306,7 @@ fn measure_frame(
         torque_violations: tviol,
         torque_cost: tcost,
     };
-    (row, fc)
+    (row, fc, placed)
 }
 
 fn summarize(model: &Model, m: &FrameMetrics) -> SummaryMetrics {

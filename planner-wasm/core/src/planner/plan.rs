@@ -7,6 +7,7 @@ use crate::collision::SelfCollisionPairs;
 use crate::model::{Limb, Model};
 use crate::planner::collision_free::{collision_free, CollisionFreeProblem, SegmentReport};
 use crate::planner::control::{Control, Progress};
+use crate::planner::display::DisplayFrames;
 use crate::planner::full_dof::{
     full_dof, BodyPoint, ForceCoefficients, FullDofProblem, FullDofStats,
 };
@@ -136,6 +137,10 @@ pub struct Snapshot {
     pub per_frame: FrameMetrics,
     #[serde(skip)]
     pub contacts: Vec<FrameContacts>,
+    /// Every body's pose and the centre of mass per output frame, for a viewer (measured with
+    /// the metrics, so that showing a snapshot does not run the kinematics again).
+    #[serde(skip)]
+    pub display: DisplayFrames,
 }
 
 /// The result of a plan.
@@ -307,12 +312,13 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         friction: params.friction,
     };
     let snap = |traj: &Trajectory, src: ForceSource| {
-        let (per_frame, summary, contacts) = measure(&mp, traj, &times, src);
+        let m = measure(&mp, traj, &times, src);
         Snapshot {
             trajectory: traj.clone(),
-            summary,
-            per_frame,
-            contacts,
+            summary: m.summary,
+            per_frame: m.per_frame,
+            contacts: m.contacts,
+            display: m.display,
         }
     };
     let initial_snap = snap(&initial, ForceSource::BestPerFrame);
