@@ -63,10 +63,11 @@ pub struct LbfgsbReport {
 
 /// Minimises `f` over the box [lower, upper] starting from `x` (projected into the box first).
 /// `f(x, grad)` returns the cost and writes its gradient. `observe(iteration, cost)` is called
-/// after every iteration; returning `Break` stops the run. `interrupted()` is asked before every
-/// evaluation of a line search: true stops the run at once (`Stop::Interrupted`) with `x` the
-/// last accepted iterate, so a cancel waits for one evaluation, not for a whole iteration (the
-/// first one's line search can take a dozen).
+/// after every iteration; returning `Break` stops the run. `interrupted()` is asked before and
+/// after every evaluation: true stops the run at once (`Stop::Interrupted`) with `x` the last
+/// accepted iterate, so a cancel waits for one evaluation at most, not for a whole iteration (the
+/// first one's line search can take a dozen), and `f` may abandon an evaluation it sees
+/// interrupted (its value is not used).
 pub fn minimize(
     x: &mut [f64],
     lower: &[f64],
@@ -82,6 +83,14 @@ pub fn minimize(
     let mut g = vec![0.0; n];
     let mut cost = f(x, &mut g);
     let mut evaluations = 1;
+    if interrupted() {
+        return LbfgsbReport {
+            cost,
+            iterations: 0,
+            evaluations,
+            stop: Stop::Interrupted,
+        };
+    }
     let (mut s_hist, mut y_hist, mut rho): (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) =
         (vec![], vec![], vec![]);
     let (mut d, mut x_new, mut g_new, mut alpha_buf) = (
@@ -149,6 +158,9 @@ pub fn minimize(
             }
             cost_new = f(&x_new, &mut g_new);
             evaluations += 1;
+            if interrupted() {
+                return report(cost, iter, evaluations, Stop::Interrupted);
+            }
             let decrease: f64 = g
                 .iter()
                 .zip(x_new.iter().zip(x.iter()))
@@ -529,6 +541,50 @@ mod tests {
             || false,
         );
         assert_eq!(r.stop, Stop::NotFinite);
+    }
+
+    #[test]
+    fn an_evaluation_abandoned_on_an_interrupt_is_not_used() {
+        // The seventh evaluation sees the interrupt and gives up (NaN, gradient unwritten): the
+        // run ends Interrupted at the last accepted iterate, not NotFinite or Stalled. So does
+        // one interrupted during the very first evaluation, at the start (its cost unknown).
+        for at in [7, 1] {
+            let (evaluations, stop) = (Cell::new(0usize), Cell::new(false));
+            let start = [-1.2, 1.0, -0.5, 0.8];
+            let mut x = start.to_vec();
+            let (lo, hi) = (vec![-5.0; 4], vec![5.0; 4]);
+            let r = minimize(
+                &mut x,
+                &lo,
+                &hi,
+                &LbfgsbSettings::default(),
+                |x, g| {
+                    evaluations.set(evaluations.get() + 1);
+                    if evaluations.get() == at {
+                        stop.set(true);
+                        return f64::NAN;
+                    }
+                    rosenbrock(x, g)
+                },
+                |_, _| ControlFlow::Continue(()),
+                || stop.get(),
+            );
+            assert_eq!((r.stop, r.evaluations), (Stop::Interrupted, at), "{r:?}");
+            if at == 1 {
+                assert!(
+                    x == start && r.cost.is_nan(),
+                    "nothing was evaluated: {x:?} {r:?}"
+                );
+            } else {
+                let mut g = [0.0; 4];
+                assert_eq!(
+                    rosenbrock(&x, &mut g),
+                    r.cost,
+                    "x is the iterate the report's cost is of"
+                );
+                assert!(x != start);
+            }
+        }
     }
 
     #[test]

@@ -836,16 +836,32 @@ impl<'p, 'a> Objective<'p, 'a> {
 
     /// Cost, stats and gradient (when `grad` is given, length `n_vars`).
     fn evaluate(&self, x: &[f64], grad: Option<&mut [f64]>) -> (f64, FullDofStats) {
+        self.evaluate_unless(x, grad, &|| false)
+            .expect("an evaluation nobody stops ends")
+    }
+
+    /// `evaluate`, abandoned (None, `grad` left partly written) as soon as `stop()` is true
+    /// before one of its interval tasks starts: a cancel does not wait for a whole evaluation.
+    fn evaluate_unless(
+        &self,
+        x: &[f64],
+        grad: Option<&mut [f64]>,
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Option<(f64, FullDofStats)> {
         let nv = self.p.model.nv();
         let l = self.base.len();
         let want = grad.is_some();
-        let outs: Vec<(usize, IntervalOut)> = par_map(&self.tasks, |(k, part)| {
+        let outs: Vec<Option<(usize, IntervalOut)>> = par_map(&self.tasks, |(k, part)| {
+            if stop() {
+                return None;
+            }
             let mut w = self.take();
             self.vars.scatter_keyframes(x, &mut w.traj, *k, k + 1);
             let out = self.interval(x, *k, part.clone(), &mut w, want);
             self.put(w);
-            (*k, out)
+            Some((*k, out))
         });
+        let outs: Vec<(usize, IntervalOut)> = outs.into_iter().collect::<Option<_>>()?;
         let mut cost = 0.0;
         let mut stats = FullDofStats::default();
         let mut grad = grad;
@@ -872,7 +888,7 @@ impl<'p, 'a> Objective<'p, 'a> {
                 }
             }
         }
-        (cost, stats)
+        Some((cost, stats))
     }
 
     /// Adds interval k's blocks to the full vector `g` (length `n_vars`).
@@ -1153,6 +1169,9 @@ pub fn full_dof(
         }
     }
     let last = Cell::new(FullDofStats::default());
+    // The stats of the optimiser's current iterate (from its evaluation: the result's need not
+    // be measured again), unknown until a first evaluation has ended.
+    let accepted = Cell::new(None);
     let early_stop = Cell::new(None);
     let mut watch = stall::StallWatch::new(
         settings.stall_window,
@@ -1212,7 +1231,14 @@ pub fn full_dof(
                 xp[v] = x[v] * scale[v];
             }
             let (c, s) = match settings.gradient {
-                Gradient::Analytic => obj.evaluate(&xp, Some(g)),
+                Gradient::Analytic => {
+                    // Abandoned on a cancel: `minimize` asks `should_stop` after each
+                    // evaluation and keeps its last iterate.
+                    match obj.evaluate_unless(&xp, Some(g), &|| control.should_stop()) {
+                        Some(r) => r,
+                        None => return f64::NAN,
+                    }
+                }
                 Gradient::Numerical => {
                     let c = obj.numerical_gradient(&xp, g);
                     (c, obj.evaluate(&xp, None).1)
@@ -1222,10 +1248,14 @@ pub fn full_dof(
                 g[v] *= scale[v];
             }
             last.set(s);
+            if accepted.get().is_none() {
+                accepted.set(Some(s)); // the starting point
+            }
             c
         },
         |it, cost| {
             let s = last.get();
+            accepted.set(Some(s)); // the last evaluation was the accepted step's
             control.report(Progress {
                 phase: "phase3",
                 fraction: it as f64 / settings.max_iterations.max(1) as f64,
@@ -1262,7 +1292,7 @@ pub fn full_dof(
     }
     let mut trajectory = initial.clone();
     obj.vars.scatter(&x[..obj.vars.len()], &mut trajectory);
-    let (_, stats) = obj.evaluate(&x, None);
+    let stats = accepted.get().unwrap_or_else(|| obj.evaluate(&x, None).1);
     FullDofResult {
         trajectory,
         forces: obj.force_trajectory(&x),
@@ -1689,13 +1719,14 @@ mod standing {
                 skip_scene: &s.skip,
                 friction: 0.8,
             };
-            let (_, summary, _) = measure(
+            measure(
                 &mp,
                 &grip.trajectory,
                 &s.times,
                 ForceSource::Planned(&grip.forces),
-            );
-            summary.pull_violations
+            )
+            .summary
+            .pull_violations
         };
         assert_eq!(pulls(&s), 0);
         for h in s.held.iter_mut().flatten() {
@@ -1715,6 +1746,77 @@ mod standing {
                 ..FullDofSettings::default()
             };
             standing_still_balances(&s, &settings);
+        }
+    }
+
+    #[test]
+    fn a_run_stopped_inside_an_evaluation_keeps_its_last_iterate_and_that_iterates_stats() {
+        use crate::optim::lbfgsb::Stop;
+        use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+        let s = setup(DVec3::new(0.04, 0.0, 0.0));
+        let settings = FullDofSettings {
+            stall_window: 0,
+            stop_force_residual: 0.0,
+            ..FullDofSettings::default()
+        };
+        // A clock that ticks once per question: the run is asked once per interval task of an
+        // evaluation, twice around each evaluation and once per iteration, so its deadline
+        // falls inside an evaluation's tasks, after some iterations.
+        let ticks = AtomicUsize::new(0);
+        let now = || ticks.fetch_add(1, Ordering::Relaxed) as f64;
+        let cancel = AtomicBool::new(false);
+        let progress = |_: Progress| {};
+        let control = Control {
+            now: &now,
+            deadline_ms: 200.5,
+            cancel: &cancel,
+            progress: &progress,
+        };
+        let stopped = full_dof(&problem(&s), &s.initial, &settings, &control);
+        let k = stopped.report.iterations;
+        assert_eq!(
+            stopped.report.stop,
+            Stop::Interrupted,
+            "{:?}",
+            stopped.report
+        );
+        assert!(k > 0, "{:?}", stopped.report);
+        // The same run told to do k iterations ends where the stopped one did.
+        let capped = FullDofSettings {
+            max_iterations: k,
+            ..settings
+        };
+        let done = unbounded(|c| full_dof(&problem(&s), &s.initial, &capped, c));
+        assert_eq!(done.report.stop, Stop::MaxIterations);
+        assert_eq!(done.trajectory.q, stopped.trajectory.q);
+        assert_eq!(done.trajectory.qd, stopped.trajectory.qd);
+        assert_eq!(done.coefficients, stopped.coefficients);
+        assert_eq!(done.stats, stopped.stats);
+        // The stats kept from the optimiser's evaluation are those of the result.
+        let p = problem(&s);
+        let obj = Objective::new(&p, &s.initial, &settings);
+        let mut x = vec![0.0; obj.n_vars()];
+        x[..obj.vars.len()].copy_from_slice(&obj.vars.gather(&stopped.trajectory));
+        let (off, ne, kept) = (obj.vars.len(), obj.forces.edges, &stopped.coefficients);
+        for k in 0..s.held.len() {
+            for (idx, from) in [
+                (&obj.forces.start, &kept.start),
+                (&obj.forces.end, &kept.end),
+            ] {
+                for (c, &a) in idx[k].iter().enumerate() {
+                    x[off + a..off + a + ne].copy_from_slice(&from[k][c]);
+                }
+            }
+        }
+        let (_, fresh) = obj.evaluate(&x, None);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()));
+        for (a, b) in [
+            (fresh.max_force_residual, stopped.stats.max_force_residual),
+            (fresh.max_slip, stopped.stats.max_slip),
+            (fresh.balance, stopped.stats.balance),
+            (fresh.torque, stopped.stats.torque),
+        ] {
+            assert!(close(a, b), "{fresh:?} against {:?}", stopped.stats);
         }
     }
 
