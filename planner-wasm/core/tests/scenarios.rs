@@ -209,3 +209,23 @@ fn every_key_pose_is_inside_its_characters_joint_ranges_and_the_widening_is_repo
         .iter()
         .any(|l| l.contains("Elbow:Zrotation")));
 }
+
+#[test]
+fn key_poses_written_to_json_and_read_back_are_the_same_to_the_bit() {
+    // The page gets the key poses as JSON and sends them back to plan; a project file holds
+    // them too. A value read back one ulp off plans a (slightly) different motion.
+    for name in ["climb", "walk"] {
+        let sc = load(name);
+        let text = serde_json::to_string(&sc.poses).unwrap();
+        let back: Vec<poise_core::planner::problem::KeyPose> = serde_json::from_str(&text).unwrap();
+        let differ = sc
+            .poses
+            .iter()
+            .zip(&back)
+            .flat_map(|(a, b)| a.q.iter().zip(&b.q))
+            .filter(|(a, b)| a.to_bits() != b.to_bits())
+            .count();
+        assert_eq!(differ, 0, "{name}: {differ} joint values changed");
+        assert_eq!(back, sc.poses, "{name}");
+    }
+}
