@@ -213,6 +213,17 @@ for (const isolated of [true, false]) {
     if (isolated) await expect.poll(() => poise(page).get<number>('progress.events'), { timeout: 30_000 }).toBeGreaterThan(3);
     else await page.waitForTimeout(1500);
     await page.screenshot({ path: testInfo.outputPath(`climb-planning-${isolated ? 'mt' : 'st'}.png`) });
+    // The page's own part, timed in the page: from the click event to the notice changing
+    // (Playwright's click and polling add their own waits to the wall time below).
+    await page.evaluate(() => {
+      const w = window as unknown as { cancelTiming: { click?: number; notice?: number } };
+      w.cancelTiming = {};
+      document.getElementById('cancel')!.addEventListener('click', (e) => { w.cancelTiming.click = e.timeStamp; }, { capture: true, once: true });
+      const status = document.querySelector('[aria-label="Planner status"]')!;
+      new MutationObserver((_, o) => {
+        if (status.getAttribute('data-notice') === 'cancelled') { w.cancelTiming.notice = performance.now(); o.disconnect(); }
+      }).observe(status, { attributes: true, attributeFilter: ['data-notice'] });
+    });
     const t0 = Date.now();
     await page.getByRole('button', { name: 'Cancel' }).click();
     // Far sooner than the plan would have ended (climb takes 10–25 s here): a cancel that waited
@@ -221,7 +232,9 @@ for (const isolated of [true, false]) {
     // the cancel message waiting for busy threads, copying the result out and drawing it.
     await expect(status(page)).toHaveAttribute('data-notice', 'cancelled', { timeout: 5000 });
     const stopMs = Date.now() - t0;
-    console.log(`cancel (${isolated ? 'threads' : 'single'}): ${stopMs} ms from the click to the cancelled notice`);
+    const inPage = await page.evaluate(() => (window as unknown as { cancelTiming: { click: number; notice: number } }).cancelTiming);
+    console.log(`cancel (${isolated ? 'threads' : 'single'}): ${stopMs} ms from the click to the cancelled notice; `
+      + `${(inPage.notice - inPage.click).toFixed(0)} ms in the page, from the click event`);
     testInfo.annotations.push({ type: 'timing', description: `cancel took ${stopMs} ms` });
     await expect(page.getByRole('button', { name: 'Plan', exact: true })).toBeEnabled();
     if (isolated) {
