@@ -840,8 +840,8 @@ impl<'p, 'a> Objective<'p, 'a> {
             .expect("an evaluation nobody stops ends")
     }
 
-    /// `evaluate`, abandoned (None, `grad` left partly written) as soon as `stop()` is true
-    /// before one of its interval tasks starts: a cancel does not wait for a whole evaluation.
+    /// `evaluate`, abandoned (None, `grad` untouched) when `stop()` is true as one of its
+    /// interval tasks starts: a cancel does not wait for a whole evaluation.
     fn evaluate_unless(
         &self,
         x: &[f64],
@@ -1067,14 +1067,19 @@ impl<'p, 'a> Objective<'p, 'a> {
     /// Copies `kept`'s coefficients into x's β block for the intervals held whole whose contacts
     /// are the same in both.
     fn copy_kept_forces(&self, kept: &ForceCoefficients, x: &mut [f64]) {
-        let off = self.vars.len();
-        let ne = self.forces.edges;
+        self.copy_forces(kept, x, |k| self.held_whole[k]);
+    }
+
+    /// Copies `from`'s coefficients into x's β block for the intervals `k` with `wanted(k)`
+    /// whose contacts are the same in both.
+    fn copy_forces(&self, from: &ForceCoefficients, x: &mut [f64], wanted: impl Fn(usize) -> bool) {
+        let (kept, off, ne) = (from, self.vars.len(), self.forces.edges);
         for (k, held) in self.p.held.iter().enumerate() {
             let same = kept
                 .points
                 .get(k)
                 .is_some_and(|p| p.iter().copied().eq(held.iter().map(|h| h.point)));
-            if !self.held_whole[k] || !same {
+            if !wanted(k) || !same {
                 continue;
             }
             for (idx, from) in [
@@ -1797,17 +1802,7 @@ mod standing {
         let obj = Objective::new(&p, &s.initial, &settings);
         let mut x = vec![0.0; obj.n_vars()];
         x[..obj.vars.len()].copy_from_slice(&obj.vars.gather(&stopped.trajectory));
-        let (off, ne, kept) = (obj.vars.len(), obj.forces.edges, &stopped.coefficients);
-        for k in 0..s.held.len() {
-            for (idx, from) in [
-                (&obj.forces.start, &kept.start),
-                (&obj.forces.end, &kept.end),
-            ] {
-                for (c, &a) in idx[k].iter().enumerate() {
-                    x[off + a..off + a + ne].copy_from_slice(&from[k][c]);
-                }
-            }
-        }
+        obj.copy_forces(&stopped.coefficients, &mut x, |_| true);
         let (_, fresh) = obj.evaluate(&x, None);
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()));
         for (a, b) in [
