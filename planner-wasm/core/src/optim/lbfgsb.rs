@@ -544,13 +544,16 @@ mod tests {
     }
 
     #[test]
-    fn an_evaluation_abandoned_on_an_interrupt_is_not_used() {
-        // The seventh evaluation sees the interrupt and gives up (NaN, gradient unwritten): the
-        // run ends Interrupted at the last accepted iterate, not NotFinite or Stalled. So does
-        // one interrupted during the very first evaluation, at the start (its cost unknown).
-        for at in [7, 1] {
+    fn an_interrupt_stops_at_the_last_accepted_iterate_whatever_the_evaluation_did() {
+        // The interrupt comes during evaluation `at`: the run stops right after it, in whatever
+        // iteration's line search it is, leaving x at the last accepted iterate, whose cost the
+        // report gives. An evaluation that gives up on seeing it (NaN, gradient unwritten) is not
+        // used either: the run ends Interrupted, not NotFinite or Stalled. Interrupted in the
+        // very first evaluation, it ends at the start with its cost unknown.
+        let start = [-1.2, 1.0, -0.5, 0.8];
+        let mut g = [0.0; 4];
+        for (at, gives_up) in [(5, false), (7, true), (1, true)] {
             let (evaluations, stop) = (Cell::new(0usize), Cell::new(false));
-            let start = [-1.2, 1.0, -0.5, 0.8];
             let mut x = start.to_vec();
             let (lo, hi) = (vec![-5.0; 4], vec![5.0; 4]);
             let r = minimize(
@@ -562,7 +565,9 @@ mod tests {
                     evaluations.set(evaluations.get() + 1);
                     if evaluations.get() == at {
                         stop.set(true);
-                        return f64::NAN;
+                        if gives_up {
+                            return f64::NAN;
+                        }
                     }
                     rosenbrock(x, g)
                 },
@@ -576,50 +581,13 @@ mod tests {
                     "nothing was evaluated: {x:?} {r:?}"
                 );
             } else {
-                let mut g = [0.0; 4];
                 assert_eq!(
                     rosenbrock(&x, &mut g),
                     r.cost,
                     "x is the iterate the report's cost is of"
                 );
-                assert!(x != start);
+                assert!(r.cost < rosenbrock(&start, &mut g), "it had made progress");
             }
         }
-    }
-
-    #[test]
-    fn an_interrupt_stops_inside_the_line_search_at_the_last_accepted_iterate() {
-        // Interrupted before the fifth evaluation: the run stops there, in whatever iteration
-        // it is, leaving x at the iterate whose cost the report gives.
-        let evaluations = Cell::new(0usize);
-        let mut x = vec![-1.2, 1.0, -0.5, 0.8];
-        let (lo, hi) = (vec![-5.0; 4], vec![5.0; 4]);
-        let r = minimize(
-            &mut x,
-            &lo,
-            &hi,
-            &LbfgsbSettings::default(),
-            |x, g| {
-                evaluations.set(evaluations.get() + 1);
-                rosenbrock(x, g)
-            },
-            |_, _| ControlFlow::Continue(()),
-            || evaluations.get() >= 5,
-        );
-        assert_eq!(
-            (r.stop, r.evaluations, evaluations.get()),
-            (Stop::Interrupted, 5, 5),
-            "{r:?}"
-        );
-        let mut g = [0.0; 4];
-        assert_eq!(
-            rosenbrock(&x, &mut g),
-            r.cost,
-            "x is the iterate the report's cost is of"
-        );
-        assert!(
-            r.cost < rosenbrock(&[-1.2, 1.0, -0.5, 0.8], &mut g),
-            "it had made progress"
-        );
     }
 }
