@@ -324,13 +324,13 @@ fn gltf_limits() {
         "h.glb",
         "declares a length of 4 bytes",
     );
+    // Beyond f32's range: refused as it is read, with where it is in the file.
     let inf = gltf_doc(r#"[{"name":"a","translation":[0,1e39,0]},{}]"#);
-    let e = err_about(
+    err_about(
         build_from_gltf(&inf, "i.gltf", &opts),
         "i.gltf",
-        "not finite",
+        "number out of range at line 1 column",
     );
-    assert_eq!(e.location, "node 0");
     // No inverse bind matrices: named, not a panic.
     let ok = gltf_doc(r#"[{"name":"a","children":[1]},{"name":"b"}]"#);
     assert_eq!(

@@ -250,7 +250,8 @@ pub fn build_from_gltf(bytes: &[u8], file: &str, opts: &GltfOptions) -> Result<G
         if let Some(name) = n.name() {
             check_name(file, &at, "node name", name)?;
         }
-        // JSON has no NaN, but 1e39 read into an f32 is infinite.
+        // JSON has no NaN, and serde_json (float_roundtrip) rejects a number beyond f32's range
+        // as it reads it; this keeps a non-finite transform out should a reader let one by.
         if n.transform()
             .matrix()
             .iter()
