@@ -89,12 +89,12 @@ struct Job {
     /// The parameters the plan runs with.
     params: PlanParams,
     cancel: AtomicBool,
-    /// When `cancel` was first called and when the plan returned (`Date.now()`, ms): the
-    /// planner's own stop time, reported as `cancel_to_return_ms` in `finish`'s JSON.
+    /// When `cancel` was first called (`Date.now()`, ms).
     cancelled_at: Mutex<Option<f64>>,
-    returned_at: Mutex<Option<f64>>,
     progress: Mutex<Option<Progress>>,
-    result: Mutex<Option<Result<ScenarioPlan, Error>>>,
+    /// The plan's outcome and when it returned (`Date.now()`, ms): with `cancelled_at`, the
+    /// planner's own stop time, `cancel_to_return_ms` in `finish`'s JSON.
+    result: Mutex<Option<(Result<ScenarioPlan, Error>, f64)>>,
 }
 
 /// A loaded scenario and the state of its planning.
@@ -394,7 +394,6 @@ impl Session {
             params: params.clone(),
             cancel: AtomicBool::new(false),
             cancelled_at: Mutex::new(None),
-            returned_at: Mutex::new(None),
             progress: Mutex::new(None),
             result: Mutex::new(None),
         });
@@ -417,11 +416,8 @@ impl Session {
                 progress: &progress,
             };
             let r = plan_scenario_warm(&sc, &params, warm.as_deref(), &control);
-            if let Ok(mut at) = job.returned_at.lock() {
-                *at = Some(now());
-            }
             if let Ok(mut slot) = job.result.lock() {
-                *slot = Some(r);
+                *slot = Some((r, now()));
             }
         };
         #[cfg(feature = "threads")]
@@ -457,7 +453,7 @@ impl Session {
             .job
             .take()
             .ok_or_else(|| JsError::new("no plan was started"))?;
-        let r = job
+        let (r, returned_at) = job
             .result
             .lock()
             .ok()
@@ -481,13 +477,12 @@ impl Session {
             o.entry("diagnostics")
                 .or_insert_with(|| serde_json::json!(plan.output.diagnostics));
             // How long the planner took to stop after `cancel` (ms), when it was cancelled.
-            let at = |m: &Mutex<Option<f64>>| m.lock().ok().and_then(|t| *t);
-            if let (true, Some(c), Some(r)) = (
-                plan.output.cancelled,
-                at(&job.cancelled_at),
-                at(&job.returned_at),
-            ) {
-                o.insert("cancel_to_return_ms".into(), serde_json::json!(r - c));
+            let cancelled_at = job.cancelled_at.lock().ok().and_then(|t| *t);
+            if let (true, Some(c)) = (plan.output.cancelled, cancelled_at) {
+                o.insert(
+                    "cancel_to_return_ms".into(),
+                    serde_json::json!(returned_at - c),
+                );
             }
         }
         let json = value.to_string();

@@ -136,8 +136,11 @@ struct Workspace {
 
 /// What `measure` finds in a motion, one entry per frame where it is per frame.
 pub struct Measurement {
+    /// Every metric at every frame (SI units, as `FrameMetrics` documents).
     pub per_frame: FrameMetrics,
+    /// Their maxima and RMS.
     pub summary: SummaryMetrics,
+    /// Each frame's contact points, forces (N, world) and normals.
     pub contacts: Vec<FrameContacts>,
     /// Every body's pose and the centre of mass (for a viewer; the kinematics the metrics used).
     pub display: DisplayFrames,
