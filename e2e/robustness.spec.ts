@@ -1,8 +1,8 @@
 /**
  * Robustness of the app (issue 8): a panic in the planner becomes an error and the worker is
  * replaced with the project's session; the page asks only its own origin for anything while it
- * loads and plans, under its Content-Security-Policy; many plans in a row leave the wasm memory
- * flat.
+ * loads and plans, under its Content-Security-Policy; many plans in a row leave the bytes the
+ * wasm heap holds where they were.
  */
 import { test as base, expect, type Page } from '@playwright/test';
 import { NON_ISOLATED_URL, openApp } from './helpers';
@@ -111,7 +111,7 @@ test('loading and planning ask only the page\'s own origin, under a CSP that for
 });
 });
 
-test('a hundred plans in a row leave the wasm memory flat', async ({ page }, testInfo) => {
+test('a hundred plans in a row leave the wasm heap where it was', async ({ page }, testInfo) => {
   test.setTimeout(240_000);
   await openApp(page);
   // walk is the smallest scenario (2 key poses, 64 frames); a 0.3 s budget keeps each plan short
@@ -119,19 +119,26 @@ test('a hundred plans in a row leave the wasm memory flat', async ({ page }, tes
   const runs = 100;
   const sizes = await page.evaluate(async (n) => {
     const p = (window as any).poise;
-    const out: number[] = [];
+    const out: { memory: number; heap: number }[] = [];
     for (let i = 0; i < n; i++) {
       const r = await p.planner.plan(p.store.project.scenario, p.store.project, { time_budget_s: 0.3 });
       if (r.motions.final.frames !== 64) throw new Error(`plan ${i}: ${r.motions.final.frames} frames`);
-      out.push(r.wasmMemoryBytes);
+      out.push({ memory: r.wasmMemoryBytes, heap: r.wasmHeapInUseBytes });
     }
     return out;
   }, runs);
-  const mb = (b: number) => (b / 2 ** 20).toFixed(1);
-  testInfo.annotations.push({ type: 'memory', description: `wasm memory after plan 1, 5, 100: ${mb(sizes[0])}, ${mb(sizes[4])}, ${mb(sizes[runs - 1])} MiB` });
-  console.log(`wasm memory (MiB) after each plan: ${sizes.map(mb).join(' ')}`);
+  const mb = (b: number) => (b / 2 ** 20).toFixed(2);
+  const heap = sizes.map((s) => s.heap);
+  testInfo.annotations.push({ type: 'memory', description: `wasm heap in use after plan 1, 10, 100: ${heap[0]}, ${heap[9]}, ${heap[runs - 1]} bytes` });
+  console.log(`wasm linear memory (MiB) after plan 1, 10, 100: ${mb(sizes[0].memory)} ${mb(sizes[9].memory)} ${mb(sizes[runs - 1].memory)}`);
+  console.log(`wasm heap in use (bytes) after plan 1, 10, 100: ${heap[0]} ${heap[9]} ${heap[runs - 1]}; lowest ${Math.min(...heap)}, highest ${Math.max(...heap)}`);
   expect(sizes).toHaveLength(runs);
-  expect(sizes[0]).toBeGreaterThan(0);
-  // Memory grows while the allocator warms up, then must stay where it is.
-  expect(sizes[runs - 1]).toBe(sizes[9]);
+  expect(heap[0]).toBeGreaterThan(100_000);
+  // The heap's bytes in use, not the linear memory's size: that is a high-water mark, and it grows
+  // by a few pages now and then when one plan's peak is higher (the time budget stops the
+  // optimisers at other iterations, two threads hold their workspaces at once), then stays. The
+  // bytes in use move by a few bytes from plan to plan (the lengths of formatted numbers), so a
+  // leak of even 100 bytes a plan, 9 000 bytes over these 90 plans, fails.
+  expect(Math.abs(heap[runs - 1] - heap[9]), 'heap growth from plan 10 to plan 100 (bytes)').toBeLessThan(4096);
+  expect(Math.max(...heap.slice(9)) - Math.min(...heap.slice(9)), 'heap range after plan 10 (bytes)').toBeLessThan(4096);
 });

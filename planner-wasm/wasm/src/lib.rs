@@ -4,7 +4,11 @@
 
 use wasm_bindgen::prelude::*;
 
+pub mod heap;
 pub mod session;
+
+#[global_allocator]
+static HEAP: heap::CountingAllocator = heap::CountingAllocator::new();
 
 #[cfg(feature = "threads")]
 pub use wasm_bindgen_rayon::init_thread_pool;
@@ -57,6 +61,13 @@ pub fn version() -> String {
         "single"
     };
     format!("{} ({build})", poise_core::version())
+}
+
+/// Bytes the module's heap holds for the program now (live allocations of every thread; see
+/// `heap.rs`). Unlike the linear memory's size, this goes down when things are freed.
+#[wasm_bindgen(js_name = heapInUseBytes)]
+pub fn heap_in_use_bytes() -> usize {
+    HEAP.in_use()
 }
 
 /// Whether this module was built with threads.

@@ -234,6 +234,8 @@ export interface PlanResult {
   elapsedMs: number;
   /** Size of the module's linear memory after the plan (bytes; it only grows). */
   wasmMemoryBytes: number;
+  /** Bytes the module's heap holds for the program after the plan (live allocations). */
+  wasmHeapInUseBytes: number;
 }
 
 /** A file of the last plan (the reply to `export`). */

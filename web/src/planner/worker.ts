@@ -53,6 +53,7 @@ interface WasmModule {
   debugPanic(message: string, onPool: boolean): void;
   hasThreads(): boolean;
   threadCount(): number;
+  heapInUseBytes(): number;
   scenarioFiles(json: string, name: string): string[];
   Session: new (json: string, name: string, paths: string[], blobs: Uint8Array[]) => WasmSession;
 }
@@ -318,6 +319,7 @@ async function plan(id: number, name: string, project: Project, params?: Record<
       cancelled: report.cancelled === true,
       elapsedMs,
       wasmMemoryBytes: loaded?.memory.buffer.byteLength ?? 0,
+      wasmHeapInUseBytes: loaded?.wasm.heapInUseBytes() ?? 0,
     };
   } finally {
     planning = null;
