@@ -177,7 +177,8 @@ pub struct PlanOutput {
     /// True when the run was cancelled (the result is the best so far).
     pub cancelled: bool,
     /// Limbs whose placement at a key pose was moved onto the previous pose's hold, because the
-    /// two were closer than `HOLD_SNAP_DISTANCE`: (pose, limb, distance moved in m).
+    /// two were closer than `HOLD_SNAP_DISTANCE`, or turned back onto it (the same centre,
+    /// turned): (pose, limb, largest distance a patch point moved, m).
     pub snapped_holds: Vec<(usize, Limb, f64)>,
     /// Held limbs solved again on the previous key pose's branch (see `consolidate_holds`):
     /// (pose, limb, largest change of the limb's own joints from the previous pose before and
@@ -565,11 +566,12 @@ const BRANCH_GAP: f64 = 1.0;
 const BRANCH_GAIN: f64 = 0.7;
 
 /// Makes holds consistent across key poses: where a limb is active at poses j and j+1 with
-/// placements less than `HOLD_SNAP_DISTANCE` apart, pose j+1 takes pose j's targets, and inverse
-/// kinematics on that limb's own chain moves the pose onto them.
+/// placements (patch centres) less than `HOLD_SNAP_DISTANCE` apart, pose j+1 takes pose j's
+/// targets, and inverse kinematics on that limb's own chain moves the pose onto them.
 ///
 /// Where the limb's own chain cannot reach the snapped targets, the whole body moves, every
-/// contact of the pose a goal.
+/// contact of the pose a goal. A limb on the very same centre but turned about it is turned back
+/// onto pose j's patch where its own chain reaches it, and left as it is otherwise.
 ///
 /// Then every limb held from pose j to j+1 is kept on pose j's branch (`realign_held_limb`).
 /// Returns the poses, the snapped holds (pose, limb, distance moved in m), the realigned limbs
@@ -589,6 +591,13 @@ fn consolidate_holds(
     use crate::planner::ik::{solve_ik, IkProblem};
     let centre =
         |pts: &[glam::DVec3]| pts.iter().copied().sum::<glam::DVec3>() / pts.len().max(1) as f64;
+    // The largest distance between corresponding patch points (m).
+    let farthest = |a: &[glam::DVec3], b: &[glam::DVec3]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| x.distance(*y))
+            .fold(0.0, f64::max)
+    };
     let mut out = poses.to_vec();
     let (mut snapped, mut realigned, mut stuck) = (vec![], vec![], vec![]);
     for j in 1..out.len() {
@@ -607,6 +616,7 @@ fn consolidate_holds(
             if d == 0.0 || d >= HOLD_SNAP_DISTANCE {
                 continue;
             }
+            let moved = farthest(&prev.points, &cur.points);
             let (points, normal) = (prev.points.clone(), prev.normal);
             goals.extend(crate::planner::repair::patch_goals(
                 model,
@@ -617,7 +627,7 @@ fn consolidate_holds(
             for q in model.own_chain(cur.effector) {
                 free[q] = true;
             }
-            snapped.push((j, model.end_effectors[cur.effector].limb, d));
+            snapped.push((j, model.end_effectors[cur.effector].limb, moved));
             let cur = &mut out[j].contacts[c];
             cur.points = points;
             cur.normal = normal;
@@ -660,6 +670,50 @@ fn consolidate_holds(
                         out[j].q = r.q;
                     }
                 }
+            }
+        }
+        // A limb on the very same centre but turned about it: climb's RB-PRM poses sample a
+        // limb's orientation on a hold anew, the centre written unchanged (the right foot at
+        // pose 3 turned by about 45°, its points 6.5 cm from pose 2's), and the limb would pivot
+        // on the hold through the segment. It is turned back where its own chain reaches, and
+        // left as it is otherwise: moving the whole body for a turn changed the key poses more
+        // than the pivot costs (climb over ten seeds: frames over 2 % residual 42 against 37).
+        for c in 0..out[j].contacts.len() {
+            let cur = &out[j].contacts[c];
+            let Some(prev) = out[j - 1]
+                .contacts
+                .iter()
+                .find(|p| p.effector == cur.effector && p.points.len() == cur.points.len())
+            else {
+                continue;
+            };
+            let moved = farthest(&prev.points, &cur.points);
+            if centre(&prev.points) != centre(&cur.points) || moved == 0.0 {
+                continue;
+            }
+            let mut problem = IkProblem::new(model, &out[j].q);
+            problem.regularization = PROJECTION_REGULARIZATION;
+            problem.points = crate::planner::repair::patch_goals(
+                model,
+                cur.effector,
+                &prev.points,
+                params.repair.contact_weight,
+            )
+            .collect();
+            problem.free = vec![false; model.nv()];
+            for q in model.own_chain(cur.effector) {
+                problem.free[q] = true;
+            }
+            match solve_ik(&problem, &out[j].q, &params.repair.ik) {
+                Ok(r) if r.max_point_error <= params.repair.contact_tolerance => {
+                    snapped.push((j, cur.limb, moved));
+                    let (points, normal) = (prev.points.clone(), prev.normal);
+                    out[j].q = r.q;
+                    let cur = &mut out[j].contacts[c];
+                    cur.points = points;
+                    cur.normal = normal;
+                }
+                _ => {}
             }
         }
         for c in 0..out[j].contacts.len() {
@@ -869,5 +923,107 @@ mod tests {
         for (a, b) in on.points.iter().zip(&fk.points) {
             assert!(a.distance(*b) < 1e-3);
         }
+    }
+
+    #[test]
+    fn a_held_hand_turned_about_its_hold_at_the_next_pose_is_turned_back() {
+        // The right hand on a hold at both poses, the second pose's patch turned by 0.3 rad about
+        // the hold's normal through its centre (RB-PRM samples each pose's orientation on a hold
+        // anew, the centre written unchanged): held through the segment, it would pivot on the
+        // hold.
+        let model =
+            build_rocketbox(URDF, "rocketbox_male.urdf", &RocketboxOptions::default()).unwrap();
+        let hand = model
+            .end_effectors
+            .iter()
+            .position(|e| e.limb == Limb::RightHand)
+            .unwrap();
+        // The elbow bent half way, away from the straight arm's singularity.
+        let mut q0 = vec![0.0; model.nv()];
+        let elbow = model
+            .joints
+            .iter()
+            .position(|j| j.name == "lower_right_arm_joint")
+            .unwrap();
+        let limits = &model.joints[elbow].limits;
+        q0[elbow] = 0.5 * (limits.lower + limits.upper);
+        let mut data = Data::new(&model);
+        crate::algorithm::forward_kinematics(&model, &mut data, &q0);
+        let fk = patch_fk(&model, &data, hand);
+        // Both patches on a 1/4096 m grid, where sums are exact, so that they have the very
+        // same centre, as the scenario files write it, not one rounded differently.
+        let grid = |p: glam::DVec3| (p * 4096.0).round() / 4096.0;
+        let sum = |pts: &[glam::DVec3]| pts.iter().copied().sum::<glam::DVec3>();
+        let held: Vec<glam::DVec3> = fk.points.iter().map(|&p| grid(p)).collect();
+        let centre = sum(&held) / held.len() as f64;
+        let turn = glam::DQuat::from_axis_angle(fk.normal.normalize(), 0.3);
+        let mut turned: Vec<glam::DVec3> = held
+            .iter()
+            .map(|&p| grid(centre + turn * (p - centre)))
+            .collect();
+        let last = turned.len() - 1;
+        turned[last] = sum(&held) - sum(&turned[..last]);
+        assert_eq!(sum(&turned) / turned.len() as f64, centre);
+        let params = PlanParams::default();
+        // The second pose: the hand's own chain placed on the turned patch.
+        let mut problem = crate::planner::ik::IkProblem::new(&model, &q0);
+        problem.points = crate::planner::repair::patch_goals(
+            &model,
+            hand,
+            &turned,
+            params.repair.contact_weight,
+        )
+        .collect();
+        problem.free = vec![false; model.nv()];
+        for q in model.own_chain(hand) {
+            problem.free[q] = true;
+        }
+        let q1 = crate::planner::ik::solve_ik(&problem, &q0, &params.repair.ik)
+            .unwrap()
+            .q;
+        let at = |q: &[f64], data: &mut Data| {
+            crate::algorithm::forward_kinematics(&model, data, q);
+            patch_fk(&model, data, hand).points
+        };
+        let moved = |a: &[glam::DVec3], b: &[glam::DVec3]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| x.distance(*y))
+                .fold(0.0, f64::max)
+        };
+        let e = moved(&at(&q1, &mut data), &turned);
+        assert!(e < 1e-3, "the second pose is {e} m off its patch");
+        let turn_size = moved(&turned, &held);
+        assert!(
+            turn_size > 0.02,
+            "the turn moves the patch points {turn_size} m"
+        );
+        let contact = |points: &[glam::DVec3]| ContactTarget {
+            limb: Limb::RightHand,
+            effector: hand,
+            points: points.to_vec(),
+            normal: -fk.normal,
+        };
+        let poses = [
+            RepairedPose {
+                q: q0.clone(),
+                contacts: vec![contact(&held)],
+            },
+            RepairedPose {
+                q: q1,
+                contacts: vec![contact(&turned)],
+            },
+        ];
+        let (out, snapped, _, stuck) = consolidate_holds(&model, &poses, &params);
+        assert!(stuck.is_empty(), "{stuck:?}");
+        assert_eq!(snapped.len(), 1, "{snapped:?}");
+        let (pose, limb, by) = snapped[0];
+        assert_eq!((pose, limb), (1, Limb::RightHand));
+        assert!((by - turn_size).abs() < 1e-9, "{by} against {turn_size}");
+        assert_eq!(out[1].contacts[0].points, held);
+        assert!(
+            moved(&at(&out[1].q, &mut data), &held) <= params.repair.contact_tolerance,
+            "the second pose's hand is back on the first pose's patch"
+        );
     }
 }
