@@ -571,7 +571,7 @@ const BRANCH_GAIN: f64 = 0.7;
 ///
 /// Where the limb's own chain cannot reach the snapped targets, the whole body moves, every
 /// contact of the pose a goal. A limb on the very same centre but turned about it is turned back
-/// onto pose j's patch where its own chain reaches it, and left as it is otherwise.
+/// onto pose j's patch in the same way, on its own.
 ///
 /// Then every limb held from pose j to j+1 is kept on pose j's branch (`realign_held_limb`).
 /// Returns the poses, the snapped holds (pose, limb, distance moved in m), the realigned limbs
@@ -588,7 +588,6 @@ fn consolidate_holds(
     Vec<(usize, Limb, f64, f64)>,
     Vec<Regrasp>,
 ) {
-    use crate::planner::ik::{solve_ik, IkProblem};
     let centre =
         |pts: &[glam::DVec3]| pts.iter().copied().sum::<glam::DVec3>() / pts.len().max(1) as f64;
     // The largest distance between corresponding patch points (m).
@@ -601,8 +600,7 @@ fn consolidate_holds(
     let mut out = poses.to_vec();
     let (mut snapped, mut realigned, mut stuck) = (vec![], vec![], vec![]);
     for j in 1..out.len() {
-        let mut goals = vec![];
-        let mut free = vec![false; model.nv()];
+        let mut moved_limbs = vec![];
         for c in 0..out[j].contacts.len() {
             let cur = &out[j].contacts[c];
             let Some(prev) = out[j - 1]
@@ -618,66 +616,23 @@ fn consolidate_holds(
             }
             let moved = farthest(&prev.points, &cur.points);
             let (points, normal) = (prev.points.clone(), prev.normal);
-            goals.extend(crate::planner::repair::patch_goals(
-                model,
-                cur.effector,
-                &points,
-                params.repair.contact_weight,
-            ));
-            for q in model.own_chain(cur.effector) {
-                free[q] = true;
-            }
+            moved_limbs.push(cur.effector);
             snapped.push((j, model.end_effectors[cur.effector].limb, moved));
             let cur = &mut out[j].contacts[c];
             cur.points = points;
             cur.normal = normal;
         }
-        if !goals.is_empty() {
-            // Only the snapped limbs' own joints move, so the other contacts stay where they are.
-            let mut problem = IkProblem::new(model, &out[j].q);
-            problem.regularization = PROJECTION_REGULARIZATION;
-            problem.points = goals;
-            problem.free = free;
-            let limb_only = solve_ik(&problem, &out[j].q, &params.repair.ik).ok();
-            let reached = |r: &crate::planner::ik::IkResult| {
-                r.max_point_error <= params.repair.contact_tolerance
-            };
-            match limb_only {
-                Some(r) if reached(&r) => out[j].q = r.q,
-                limb_only => {
-                    // The snapped limb cannot reach the hold on its own (climb's pose 13: the
-                    // right hand stayed 9 cm off; crawl's poses 21-24: the right foot 1 cm):
-                    // the whole body moves, every contact a goal.
-                    problem.points = out[j]
-                        .contacts
-                        .iter()
-                        .flat_map(|c| {
-                            crate::planner::repair::patch_goals(
-                                model,
-                                c.effector,
-                                &c.points,
-                                params.repair.contact_weight,
-                            )
-                        })
-                        .collect();
-                    problem.free = vec![true; model.nv()];
-                    let whole = solve_ik(&problem, &out[j].q, &params.repair.ik).ok();
-                    let better = match (&whole, &limb_only) {
-                        (Some(w), Some(l)) => w.max_point_error < l.max_point_error,
-                        (w, _) => w.is_some(),
-                    };
-                    if let Some(r) = if better { whole } else { limb_only } {
-                        out[j].q = r.q;
-                    }
-                }
+        if !moved_limbs.is_empty() {
+            if let Some(r) = onto_holds(model, &out[j].q, &out[j].contacts, &moved_limbs, params) {
+                out[j].q = r.q;
             }
         }
         // A limb on the very same centre but turned about it: climb's RB-PRM poses sample a
         // limb's orientation on a hold anew, the centre written unchanged (the right foot at
         // pose 3 turned by about 45°, its points 6.5 cm from pose 2's), and the limb would pivot
-        // on the hold through the segment. It is turned back where its own chain reaches, and
-        // left as it is otherwise: moving the whole body for a turn changed the key poses more
-        // than the pivot costs (climb over ten seeds: frames over 2 % residual 42 against 37).
+        // on the hold through the segment. It is turned back as a snapped limb is (climb's right
+        // foot at pose 5 by the whole body: its own chain falls 6.6 mm short), and left as it is
+        // when that does not reach.
         for c in 0..out[j].contacts.len() {
             let cur = &out[j].contacts[c];
             let Some(prev) = out[j - 1]
@@ -691,27 +646,14 @@ fn consolidate_holds(
             if centre(&prev.points) != centre(&cur.points) || moved == 0.0 {
                 continue;
             }
-            let mut problem = IkProblem::new(model, &out[j].q);
-            problem.regularization = PROJECTION_REGULARIZATION;
-            problem.points = crate::planner::repair::patch_goals(
-                model,
-                cur.effector,
-                &prev.points,
-                params.repair.contact_weight,
-            )
-            .collect();
-            problem.free = vec![false; model.nv()];
-            for q in model.own_chain(cur.effector) {
-                problem.free[q] = true;
-            }
-            match solve_ik(&problem, &out[j].q, &params.repair.ik) {
-                Ok(r) if r.max_point_error <= params.repair.contact_tolerance => {
+            let mut contacts = out[j].contacts.clone();
+            contacts[c].points = prev.points.clone();
+            contacts[c].normal = prev.normal;
+            match onto_holds(model, &out[j].q, &contacts, &[cur.effector], params) {
+                Some(r) if r.max_point_error <= params.repair.contact_tolerance => {
                     snapped.push((j, cur.limb, moved));
-                    let (points, normal) = (prev.points.clone(), prev.normal);
                     out[j].q = r.q;
-                    let cur = &mut out[j].contacts[c];
-                    cur.points = points;
-                    cur.normal = normal;
+                    out[j].contacts = contacts;
                 }
                 _ => {}
             }
@@ -741,6 +683,62 @@ fn consolidate_holds(
         }
     }
     (out, snapped, realigned, stuck)
+}
+
+/// Inverse kinematics from `q` that puts the limbs `effectors` onto their targets in
+/// `contacts`, only their own chains moving, so the other contacts stay where they are. Where
+/// that falls short of `RepairParams::contact_tolerance` (climb's pose 13: the right hand stayed
+/// 9 cm off; crawl's poses 21-24: the right foot 1 cm), the whole body moves, every contact a
+/// goal. Returns whichever of the two solutions is nearer its goals (`None`: neither solved).
+fn onto_holds(
+    model: &Model,
+    q: &[f64],
+    contacts: &[crate::planner::problem::ContactTarget],
+    effectors: &[usize],
+    params: &PlanParams,
+) -> Option<crate::planner::ik::IkResult> {
+    use crate::planner::ik::{solve_ik, IkProblem};
+    let goals = |moving: &dyn Fn(usize) -> bool| {
+        contacts
+            .iter()
+            .filter(|c| moving(c.effector))
+            .flat_map(|c| {
+                crate::planner::repair::patch_goals(
+                    model,
+                    c.effector,
+                    &c.points,
+                    params.repair.contact_weight,
+                )
+            })
+            .collect()
+    };
+    let mut problem = IkProblem::new(model, q);
+    problem.regularization = PROJECTION_REGULARIZATION;
+    problem.points = goals(&|e| effectors.contains(&e));
+    problem.free = vec![false; model.nv()];
+    for &e in effectors {
+        for k in model.own_chain(e) {
+            problem.free[k] = true;
+        }
+    }
+    let limb_only = solve_ik(&problem, q, &params.repair.ik).ok();
+    if limb_only
+        .as_ref()
+        .is_some_and(|r| r.max_point_error <= params.repair.contact_tolerance)
+    {
+        return limb_only;
+    }
+    problem.points = goals(&|_| true);
+    problem.free = vec![true; model.nv()];
+    let whole = solve_ik(&problem, q, &params.repair.ik).ok();
+    match (whole, limb_only) {
+        (Some(w), Some(l)) => Some(if w.max_point_error < l.max_point_error {
+            w
+        } else {
+            l
+        }),
+        (w, l) => w.or(l),
+    }
 }
 
 /// What `realign_held_limb` found.
