@@ -19,7 +19,7 @@ use crate::io::limits::{
     all_finite, check_bytes, check_count, check_name, check_text, MAX_ABS_COORDINATE,
     MAX_JSON_BYTES, MAX_KEY_POSES, MAX_PLAN_FRAMES, MAX_TEXT_FIELD_BYTES,
 };
-use crate::io::mesh::ReadLimits;
+use crate::io::mesh::{MeshPart, ReadLimits};
 use crate::io::rbprm::parse_pose_file;
 use crate::io::stl::read_stl;
 use crate::model::{Capsule, Inertia, Limb, Model, Payload};
@@ -139,6 +139,11 @@ pub struct SceneSpec {
     /// clip or a character whose floor height is not known). Ignored when `ground_z` is given.
     #[serde(default)]
     pub ground_under_feet: bool,
+    /// Names of flat mesh parts (as the mesh files name them) that are the ground: each becomes
+    /// the solid below its plane (`SceneBuilder::add_ground_mesh`), so that a limb that went
+    /// through it is pushed back up, not on down as through a two-sided surface.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ground_parts: Vec<String>,
 }
 
 /// A mesh file placed in the world.
@@ -749,6 +754,18 @@ fn build_scene(
 ) -> Result<Scene> {
     let mut sb = SceneBuilder::new();
     let limits = ReadLimits::default();
+    let mut names = vec![];
+    let mut add = |sb: &mut SceneBuilder, parts: &[MeshPart], transform: &DAffine3| {
+        for part in parts {
+            names.push(part.name.clone());
+            if spec.ground_parts.contains(&part.name) {
+                sb.add_ground_mesh(part, transform)?;
+            } else {
+                sb.add_parts(std::slice::from_ref(part), transform)?;
+            }
+        }
+        Ok::<_, Error>(())
+    };
     for m in &spec.meshes {
         let bytes = read(&m.file)?;
         let transform = match &m.transform {
@@ -771,13 +788,13 @@ fn build_scene(
             let text = String::from_utf8(bytes)
                 .map_err(|_| Error::new(&m.file, "", "is not UTF-8 text"))?;
             let dae = read_collada(&text, &m.file, &limits)?;
-            sb.add_parts(&dae.parts, &transform)?;
+            add(&mut sb, &dae.parts, &transform)?;
         } else if lower.ends_with(".stl") {
             let part = read_stl(&bytes, &m.file, &limits)?;
-            sb.add_parts(&[part], &transform)?;
+            add(&mut sb, &[part], &transform)?;
         } else if lower.ends_with(".glb") || lower.ends_with(".gltf") {
             let parts = read_gltf_scene(&bytes, &m.file, &limits)?;
-            sb.add_parts(&parts, &transform)?;
+            add(&mut sb, &parts, &transform)?;
         } else {
             return Err(Error::new(
                 &m.file,
@@ -785,6 +802,13 @@ fn build_scene(
                 "scene meshes must be .dae, .stl, .glb or .gltf",
             ));
         }
+    }
+    if let Some(missing) = spec.ground_parts.iter().find(|g| !names.contains(g)) {
+        return Err(Error::new(
+            "scene",
+            "ground_parts",
+            format!("no mesh part is named \"{missing}\"; the meshes hold {names:?}"),
+        ));
     }
     if let Some(z) = ground_z {
         sb.add_ground_plane(z)?;

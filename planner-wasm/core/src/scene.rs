@@ -19,6 +19,10 @@
 //!   is not seen as deep. The ITOMP scenes are unions of boxes plus open quads, so this limit does
 //!   not apply to them (see `SceneStats`).
 //! - Boxes, half-spaces and capsules added as primitives are pieces as they are.
+//! - A flat mesh part added as the ground (`SceneBuilder::add_ground_mesh`) becomes the
+//!   half-space below its plane, drawn as its own triangles: a surface counts from both sides,
+//!   so a limb that went through a floor surface would be pushed on down (crawl's hands,
+//!   before dodge's floor was named its ground).
 //!
 //! A BVH over the pieces' bounding boxes (half-spaces excepted) finds the candidates of a query.
 
@@ -39,6 +43,10 @@ pub const WELD_TOLERANCE: f64 = 1e-6;
 /// taken as convex (grown to 1e-5 of the component's diagonal for large ones; the files are f32).
 pub const CONVEX_TOLERANCE: f64 = 1e-6;
 
+/// Distance (m) a vertex of a ground part (`SceneBuilder::add_ground_mesh`) may lie off its
+/// plane.
+pub const GROUND_FLATNESS: f64 = 1e-3;
+
 /// Largest component (triangles) tested for convexity; larger ones stay triangle meshes (the test
 /// is quadratic).
 pub const MAX_CONVEX_TEST_TRIANGLES: usize = 4096;
@@ -52,6 +60,9 @@ pub enum PartKind {
     Box,
     /// A half-space primitive (its triangles are a 100 m × 100 m display square).
     HalfSpace,
+    /// A flat mesh part taken as the ground (`SceneBuilder::add_ground_mesh`): its triangles are
+    /// its own, its piece the half-space below them.
+    Ground,
     /// A capsule primitive (its triangles are a coarse display mesh).
     Capsule,
 }
@@ -143,6 +154,8 @@ enum PartInput {
         name: String,
         normal: DVec3,
         offset: f64,
+        /// What is drawn: a 100 m square when `None`.
+        display: Option<MeshPart>,
     },
     Capsule {
         name: String,
@@ -162,6 +175,41 @@ fn bad(name: &str, msg: impl Into<String>) -> Error {
     Error::new("scene", name, msg)
 }
 
+/// `positions` (m) mapped to the world by `transform`, checked: finite, indices in range.
+fn world_mesh(
+    name: &str,
+    positions: &[DVec3],
+    indices: &[[u32; 3]],
+    transform: &DAffine3,
+) -> Result<MeshPart> {
+    let mut out = Vec::with_capacity(positions.len());
+    for (i, p) in positions.iter().enumerate() {
+        let w = transform.transform_point3(*p);
+        if !w.is_finite() {
+            return Err(bad(name, format!("vertex {i} is not finite: {w:?}")));
+        }
+        out.push(w);
+    }
+    if let Some((t, tri)) = indices
+        .iter()
+        .enumerate()
+        .find(|(_, t)| t.iter().any(|&i| i as usize >= out.len()))
+    {
+        return Err(bad(
+            name,
+            format!(
+                "triangle {t} {tri:?} indexes past the {} vertices",
+                out.len()
+            ),
+        ));
+    }
+    Ok(MeshPart {
+        name: name.to_string(),
+        positions: out,
+        indices: indices.to_vec(),
+    })
+}
+
 impl SceneBuilder {
     /// An empty builder.
     pub fn new() -> Self {
@@ -177,32 +225,8 @@ impl SceneBuilder {
         indices: &[[u32; 3]],
         transform: &DAffine3,
     ) -> Result<&mut Self> {
-        let mut out = Vec::with_capacity(positions.len());
-        for (i, p) in positions.iter().enumerate() {
-            let w = transform.transform_point3(*p);
-            if !w.is_finite() {
-                return Err(bad(name, format!("vertex {i} is not finite: {w:?}")));
-            }
-            out.push(w);
-        }
-        if let Some((t, tri)) = indices
-            .iter()
-            .enumerate()
-            .find(|(_, t)| t.iter().any(|&i| i as usize >= out.len()))
-        {
-            return Err(bad(
-                name,
-                format!(
-                    "triangle {t} {tri:?} indexes past the {} vertices",
-                    out.len()
-                ),
-            ));
-        }
-        self.parts.push(PartInput::Mesh(MeshPart {
-            name: name.to_string(),
-            positions: out,
-            indices: indices.to_vec(),
-        }));
+        let mesh = world_mesh(name, positions, indices, transform)?;
+        self.parts.push(PartInput::Mesh(mesh));
         Ok(self)
     }
 
@@ -259,6 +283,53 @@ impl SceneBuilder {
             name: name.to_string(),
             normal: normal / len,
             offset: offset / len,
+            display: None,
+        });
+        Ok(self)
+    }
+
+    /// Adds a flat mesh part that is the ground as the solid half-space below its plane (the side
+    /// its upward normal leaves), drawn as the part itself. A surface counts from both sides, so a
+    /// limb that went through a ground surface would be pushed on down; a half-space pushes it
+    /// back up however deep it is. Errors when the part is not flat (a vertex farther than
+    /// `GROUND_FLATNESS` from the plane of its largest triangle) or steeper than 60°.
+    pub fn add_ground_mesh(&mut self, part: &MeshPart, transform: &DAffine3) -> Result<&mut Self> {
+        let mesh = world_mesh(&part.name, &part.positions, &part.indices, transform)?;
+        let (name, v) = (&mesh.name, &mesh.positions);
+        let normal = mesh
+            .indices
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| v[i as usize]);
+                (b - a).cross(c - a)
+            })
+            .max_by(|x, y| x.length_squared().total_cmp(&y.length_squared()))
+            .and_then(|n| n.try_normalize())
+            .ok_or_else(|| bad(name, "a ground part needs a triangle of non-zero area"))?;
+        let normal = if normal.z < 0.0 { -normal } else { normal };
+        if normal.z < 0.5 {
+            return Err(bad(
+                name,
+                format!("a ground part must be within 60° of level; its normal is {normal:?}"),
+            ));
+        }
+        let offset = normal.dot(v[mesh.indices[0][0] as usize]);
+        if let Some((i, d)) = v
+            .iter()
+            .map(|p| (normal.dot(*p) - offset).abs())
+            .enumerate()
+            .find(|(_, d)| *d > GROUND_FLATNESS)
+        {
+            return Err(bad(
+                name,
+                format!("a ground part must be flat; vertex {i} is {d:.4} m off its plane"),
+            ));
+        }
+        self.parts.push(PartInput::HalfSpace {
+            name: name.clone(),
+            normal,
+            offset,
+            display: Some(mesh),
         });
         Ok(self)
     }
@@ -324,6 +395,7 @@ impl SceneBuilder {
                     name,
                     normal,
                     offset,
+                    display,
                 } => {
                     let inf = DVec3::splat(f64::INFINITY);
                     pieces.push(Piece {
@@ -331,7 +403,10 @@ impl SceneBuilder {
                         shape: PieceShape::HalfSpace { normal, offset },
                         aabb: Aabb::new(-inf, inf),
                     });
-                    (halfspace_mesh(&name, normal, offset), PartKind::HalfSpace)
+                    match display {
+                        Some(mesh) => (mesh, PartKind::Ground),
+                        None => (halfspace_mesh(&name, normal, offset), PartKind::HalfSpace),
+                    }
                 }
                 PartInput::Capsule { name, a, b, radius } => {
                     let aabb = Aabb::new(

@@ -229,3 +229,32 @@ fn key_poses_written_to_json_and_read_back_are_the_same_to_the_bit() {
         assert_eq!(back, sc.poses, "{name}");
     }
 }
+
+/// Crawl names dodge's floor as its ground: the solid below it, not a two-sided surface. A name
+/// no mesh part has is an error that lists the parts there are.
+#[test]
+fn crawl_stands_on_a_solid_ground_and_an_unknown_ground_part_is_named() {
+    use poise_core::scene::PartKind;
+    let crawl = load("crawl");
+    let kinds: Vec<PartKind> = crawl.scene.parts().iter().map(|p| p.kind).collect();
+    assert_eq!(
+        kinds.iter().filter(|k| **k == PartKind::Ground).count(),
+        1,
+        "{kinds:?}"
+    );
+    // Drawn as the floor it is: all 26 triangles of the file.
+    let shown = poise_core::planner::display::scene_display(&crawl.scene);
+    assert_eq!(shown.indices.len(), 3 * 26);
+    let dir = scenario_dir();
+    let text = std::fs::read_to_string(dir.join("crawl.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["scene"]["ground_parts"] = serde_json::json!(["Floor"]);
+    let spec = parse_scenario(&v.to_string(), "crawl.json").unwrap();
+    let read = |p: &str| std::fs::read(dir.join(p)).map_err(|e| Error::new(p, "", e.to_string()));
+    let e = load_scenario(&spec, &read).err().unwrap();
+    assert_eq!(e.location, "ground_parts", "{e}");
+    assert!(
+        e.message.contains("\"Floor\"") && e.message.contains("Plane_001/Plane.001"),
+        "{e}"
+    );
+}

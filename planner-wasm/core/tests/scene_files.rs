@@ -74,6 +74,94 @@ fn itomp_triangle_counts_and_raw_bounds_match_the_notes() {
     }
 }
 
+/// Dodge's ground, a two-triangle surface, taken as the ground: the solid below its plane, so a
+/// capsule that went through it is as deep as it is under it, and pushed up, not on down.
+#[test]
+fn a_ground_part_is_the_solid_below_its_plane() {
+    use poise_core::collision::capsule_scene::CapsuleSceneQuery;
+    use poise_core::collision::WorldCapsule;
+    use poise_core::scene::{PartKind, SceneBuilder};
+    let c = read_collada(DODGE, "dodge", &ReadLimits::default()).unwrap();
+    let t = itomp_scene_transform("dodge").unwrap();
+    let name = "Plane_001/Plane.001";
+    let mut b = SceneBuilder::new();
+    for part in &c.parts {
+        if part.name == name {
+            b.add_ground_mesh(part, &t).unwrap();
+        } else {
+            b.add_parts(std::slice::from_ref(part), &t).unwrap();
+        }
+    }
+    let s = b.build().unwrap();
+    let (_, surface) = itomp(DODGE, "dodge");
+    assert_eq!(
+        s.triangle_count(),
+        surface.triangle_count(),
+        "drawn as itself"
+    );
+    let ground = s.parts().iter().find(|p| p.mesh.name == name).unwrap();
+    assert_eq!(ground.kind, PartKind::Ground);
+    let PieceShape::HalfSpace { normal, offset } = s.pieces()[ground.pieces.start].shape else {
+        panic!("not a half-space");
+    };
+    assert!(
+        normal.z > 0.999 && (normal.x / normal.z + 0.029).abs() < 1e-3,
+        "{normal:?}"
+    );
+    // A level capsule at x = 0, 20 cm under the plane (z = -0.033 there), radius 5 cm.
+    let under = -0.033 - 0.2;
+    let cap = WorldCapsule::new(
+        DVec3::new(-0.1, 0.0, under),
+        DVec3::new(0.1, 0.0, under),
+        0.05,
+    );
+    let mut q = CapsuleSceneQuery::new();
+    let deep = q.deepest(&s, &cap, 0.0).unwrap();
+    let expected = [cap.a, cap.b]
+        .map(|p| offset - normal.dot(p))
+        .into_iter()
+        .fold(f64::MIN, f64::max)
+        + cap.radius;
+    assert!((expected - 0.25).abs() < 5e-3, "{expected}");
+    assert!(
+        (deep.depth - expected).abs() < 1e-9,
+        "{deep:?} against {expected}"
+    );
+    assert!(deep.normal.z > 0.999, "pushed up: {deep:?}");
+    // As a surface, the same capsule is clear of it: nothing pushes it back.
+    let d = q.deepest(&surface, &cap, 0.0);
+    assert!(d.is_none_or(|c| c.depth == 0.0), "{d:?}");
+    // Not a ground: a folded sheet, a wall.
+    let part = |name: &str, positions: Vec<DVec3>, indices: Vec<[u32; 3]>| {
+        poise_core::io::mesh::MeshPart {
+            name: name.into(),
+            positions,
+            indices,
+        }
+    };
+    let folded = part(
+        "folded",
+        vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(1.0, 1.0, 0.1)],
+        vec![[0, 1, 2], [1, 3, 2]],
+    );
+    let wall = part(
+        "wall",
+        vec![DVec3::ZERO, DVec3::X, DVec3::Z],
+        vec![[0, 1, 2]],
+    );
+    let error = |p| {
+        SceneBuilder::new()
+            .add_ground_mesh(p, &DAffine3::IDENTITY)
+            .err()
+            .unwrap()
+            .to_string()
+    };
+    let e = error(&folded);
+    assert!(e.contains("folded") && e.contains("m off its plane"), "{e}");
+    let e = error(&wall);
+    assert!(e.contains("wall") && e.contains("60°"), "{e}");
+}
+
 #[test]
 fn truck_after_rx_minus_90_has_ground_at_0_208_and_38_solid_boxes() {
     let (raw, s) = itomp(TRUCK, "truck_simple");
