@@ -171,7 +171,10 @@ pub struct FullDofSettings {
     /// instead of running every iteration for nothing the metrics show: the truck's worst
     /// residual is 1.95 × its weight after 59 iterations and 1.83 after 300. A run on its way
     /// (climb and crawl improve at least 8 % per 50 iterations) is not stopped; see
-    /// `full_dof::stall`.
+    /// `full_dof::stall`. Climb sets 0 (`public/scenarios/climb.json`): its worst residual can
+    /// rest for 50 iterations and fall again, and with its one stuck penetration (frame 322)
+    /// that read as a stall: the browser's plan stopped at iteration 123 at 18.6 % of body
+    /// weight, and ends at 8.0 % at its 300.
     pub stall_window: usize,
     pub stall_improvement: f64,
     pub gradient: Gradient,
