@@ -617,7 +617,7 @@ fn consolidate_holds(
             let moved = farthest(&prev.points, &cur.points);
             let (points, normal) = (prev.points.clone(), prev.normal);
             moved_limbs.push(cur.effector);
-            snapped.push((j, model.end_effectors[cur.effector].limb, moved));
+            snapped.push((j, cur.limb, moved));
             let cur = &mut out[j].contacts[c];
             cur.points = points;
             cur.normal = normal;
@@ -646,16 +646,16 @@ fn consolidate_holds(
             if centre(&prev.points) != centre(&cur.points) || moved == 0.0 {
                 continue;
             }
+            let (limb, effector) = (cur.limb, cur.effector);
             let mut contacts = out[j].contacts.clone();
             contacts[c].points = prev.points.clone();
             contacts[c].normal = prev.normal;
-            match onto_holds(model, &out[j].q, &contacts, &[cur.effector], params) {
-                Some(r) if r.max_point_error <= params.repair.contact_tolerance => {
-                    snapped.push((j, cur.limb, moved));
-                    out[j].q = r.q;
-                    out[j].contacts = contacts;
-                }
-                _ => {}
+            if let Some(r) = onto_holds(model, &out[j].q, &contacts, &[effector], params)
+                .filter(|r| r.max_point_error <= params.repair.contact_tolerance)
+            {
+                snapped.push((j, limb, moved));
+                out[j].q = r.q;
+                out[j].contacts = contacts;
             }
         }
         for c in 0..out[j].contacts.len() {
