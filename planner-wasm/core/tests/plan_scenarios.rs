@@ -24,6 +24,15 @@ fn walking_comes_out_balanced_with_pushing_forces_inside_their_cones() {
     assert!(fin.rms_force_residual_pct_weight < 1.0, "{fin:?}");
     assert!(fin.max_force_residual_pct_weight < 2.0, "{fin:?}");
     assert!(fin.max_moment_residual_nm < 6.0, "{fin:?}");
+    // Each frame's forces are resolved near phase 3's planned ones (linear between keyframes):
+    // they balance far better than those do (`phase3.max_force_residual`, the planned forces'
+    // worst), and stay pushing, inside their cones.
+    let planned_worst = 100.0 * out.phase3.max_force_residual;
+    assert!(
+        fin.max_force_residual_pct_weight < 0.1 * planned_worst,
+        "resolved {} % against planned {planned_worst} %",
+        fin.max_force_residual_pct_weight
+    );
     assert_eq!((fin.friction_cone_violations, fin.pull_violations), (0, 0));
     assert!(fin.max_contact_slip_m < 0.01, "{fin:?}");
     assert!(

@@ -5,8 +5,9 @@
 //! `ms_per_frame`, `metrics` (the summary of the final plan: maxima, RMS and violation counts),
 //! `phases` (the same summary for the initial and collision-free snapshots), `per_frame` (every
 //! per-frame metric of the final plan, one array each), `phase2` (per segment), `phase3`
-//! (iterations, stop reason, worst values, the segments it optimised: all but those a warm start
-//! kept), `repair` (per pose and contact), `cancelled`.
+//! (iterations, stop reason, worst values with its planned forces, `final_forces`: where the
+//! final frames' forces come from, the segments it optimised: all but those a warm start kept),
+//! `repair` (per pose and contact), `cancelled`.
 
 use serde_json::{json, Value};
 
@@ -55,7 +56,7 @@ pub fn result_json(meta: &RunMeta, out: &PlanOutput, repair: &[PoseRepair]) -> V
         "phases": { "initial": out.initial.summary, "collision_free": out.collision_free.summary },
         "per_frame": { "t": out.times, "final": out.final_.per_frame },
         "phase2": out.phase2,
-        "phase3": { "iterations": out.phase3_iterations, "stop": out.phase3_stop, "worst": out.phase3, "reoptimised_segments": out.reoptimised_segments },
+        "phase3": { "iterations": out.phase3_iterations, "stop": out.phase3_stop, "worst": out.phase3, "final_forces": out.final_forces, "reoptimised_segments": out.reoptimised_segments },
         "repair": repair,
         "cancelled": out.cancelled,
     })

@@ -9,7 +9,9 @@
 //! so unilaterality and friction hold by construction (the paper constrains neither). A *grip*
 //! (a hand closed around a hold or a bar) can pull as well as push: its K edges span every
 //! direction (`force_edges`), so its force is free. The β solve
-//! min ‖A β − w_req‖²_W + ε ‖β‖² with β ≥ 0 is a small NNLS (`optim::nnls`).
+//! min ‖A β − w_req‖²_W + ε ‖β‖² with β ≥ 0 is a small NNLS (`optim::nnls`); with a prior
+//! (`solve_contact_forces_near`: phase 3's planned forces when the final frames are resolved),
+//! the load is spread like the prior's instead of by ε.
 
 use glam::DVec3;
 
@@ -138,6 +140,40 @@ pub fn solve_contact_forces(
     settings: &ForceSettings,
     ws: &mut ForceWorkspace,
 ) -> ForceSolution {
+    solve_contact_forces_near(
+        points,
+        com,
+        (force_required, moment_required),
+        weight_scale,
+        settings,
+        None,
+        ws,
+    )
+}
+
+/// A prior for [`solve_contact_forces_near`]: forces to stay close to, one per point (world, N),
+/// and the weight of ‖f − f_prior‖² against the squared wrench residual (N², the moment rows
+/// scaled by `ForceSettings::moment_weight`); dimensionless.
+#[derive(Clone, Copy, Debug)]
+pub struct ForcePrior<'a> {
+    pub forces: &'a [DVec3],
+    pub weight: f64,
+}
+
+/// [`solve_contact_forces`] for `wrench_required` = (force (N), moment (N·m about `com`)), and,
+/// with a `prior`, min ‖A β − w_req‖²_W + w_p Σ_i ‖f_i(β) − f_prior,i‖² + ε ‖β‖², β ≥ 0: of the
+/// forces that balance equally well, those nearest the prior (a small `w_p` keeps the residual
+/// almost as low as without it).
+pub fn solve_contact_forces_near(
+    points: &[ContactPoint],
+    com: DVec3,
+    wrench_required: (DVec3, DVec3),
+    weight_scale: f64,
+    settings: &ForceSettings,
+    prior: Option<ForcePrior>,
+    ws: &mut ForceWorkspace,
+) -> ForceSolution {
+    let (force_required, moment_required) = wrench_required;
     let k = settings.pyramid_edges.max(3);
     let nvar = points.len() * k;
     ws.edges.clear();
@@ -165,7 +201,10 @@ pub fn solve_contact_forces(
     ws.rhs.resize(nvar, 0.0);
     ws.beta.clear();
     ws.beta.resize(nvar, 0.0);
-    let eps = settings.regularization.max(1e-12) * (1.0 + weight_scale.abs() * 1e-3);
+    // With a prior, that spreads the load instead; ε then only keeps the Gram matrix positive
+    // definite (a pyramid's edges are one more than a force's three components).
+    let spread = if prior.is_some() { 1e-6 } else { 1.0 };
+    let eps = settings.regularization.max(1e-12) * spread * (1.0 + weight_scale.abs() * 1e-3);
     for i in 0..nvar {
         let ci = &ws.columns[i];
         ws.rhs[i] = (0..6).map(|r| ci[r] * target[r]).sum();
@@ -176,6 +215,21 @@ pub fn solve_contact_forces(
             ws.gram[j * nvar + i] = v;
         }
         ws.gram[i * nvar + i] += eps;
+    }
+    if let Some(pr) = prior {
+        assert_eq!(pr.forces.len(), points.len(), "one prior force per point");
+        // w_p Σ_i ‖E_i β_i − f_i‖²: adds w_p E_iᵀE_i to point i's diagonal block, w_p E_iᵀ f_i to
+        // its rows of the right-hand side.
+        for (pi, f) in pr.forces.iter().enumerate() {
+            for a in 0..k {
+                let (ia, ea) = (pi * k + a, ws.edges[pi * k + a]);
+                ws.rhs[ia] += pr.weight * ea.dot(*f);
+                for b in 0..k {
+                    let ib = pi * k + b;
+                    ws.gram[ia * nvar + ib] += pr.weight * ea.dot(ws.edges[ib]);
+                }
+            }
+        }
     }
     if nvar > 0 && nnls_gram(&ws.gram, &ws.rhs, &mut ws.beta, &mut ws.nnls).is_none() {
         // Cannot happen for ε > 0 (G is positive definite); keep the feasible iterate found.
@@ -248,6 +302,59 @@ mod tests {
         for f in &sol.forces {
             assert!(f.z >= 0.0, "pushes");
             assert!(f.truncate().length() <= 0.7 * f.z + 1e-9, "inside the cone");
+        }
+    }
+
+    #[test]
+    fn a_prior_chooses_among_forces_that_balance_equally_well() {
+        // Standing: the forces without a prior, then the same with a squeeze added between two
+        // points of the right sole (10 N along the line joining them, towards each other: no
+        // net force, no moment). With that as the prior the solve keeps the squeeze and still
+        // balances; with the unbalanced prior "no force at all" it still balances.
+        let (m, g) = (75.0, 9.81);
+        let com = DVec3::new(0.05, 0.0, 0.95);
+        let w = (DVec3::new(0.0, 0.0, m * g), DVec3::ZERO);
+        let mut ws = ForceWorkspace::default();
+        let pts = feet(0.0);
+        let s = ForceSettings::default();
+        let plain = solve_contact_forces_near(&pts, com, w, m * g, &s, None, &mut ws);
+        let mut squeezed = plain.forces.clone();
+        // Points 4 and 5 of the right sole: (−0.08, 0.05) and (0.18, 0.05).
+        squeezed[4] += DVec3::X * 10.0;
+        squeezed[5] -= DVec3::X * 10.0;
+        for (prior, kept) in [
+            (squeezed.clone(), true),
+            (vec![DVec3::ZERO; pts.len()], false),
+        ] {
+            let p = ForcePrior {
+                forces: &prior,
+                weight: 1e-3,
+            };
+            let sol = solve_contact_forces_near(&pts, com, w, m * g, &s, Some(p), &mut ws);
+            assert!(
+                sol.force_residual.length() < 1e-3 * m * g,
+                "{:?}",
+                sol.force_residual
+            );
+            assert!(
+                sol.moment_residual.length() < 0.05,
+                "{:?}",
+                sol.moment_residual
+            );
+            let off = |a: &[DVec3], b: &[DVec3]| {
+                a.iter()
+                    .zip(b)
+                    .map(|(x, y)| x.distance(*y))
+                    .fold(0.0, f64::max)
+            };
+            if kept {
+                assert!(
+                    off(&sol.forces, &squeezed) < 0.05,
+                    "{}",
+                    off(&sol.forces, &squeezed)
+                );
+                assert!(off(&plain.forces, &squeezed) > 9.0);
+            }
         }
     }
 

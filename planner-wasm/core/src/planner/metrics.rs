@@ -16,7 +16,7 @@ use crate::model::Model;
 use crate::parallel::par_map_init;
 use crate::planner::collision_cost::{CollisionCost, CollisionWorkspace};
 use crate::planner::contact_forces::{
-    solve_contact_forces, ContactPoint, ForceSettings, ForceWorkspace,
+    solve_contact_forces_near, ContactPoint, ForcePrior, ForceSettings, ForceWorkspace,
 };
 use crate::planner::display::{body_poses, DisplayFrames};
 use crate::planner::full_dof::{BodyPoint, ForceTrajectory, HeldContact};
@@ -93,11 +93,19 @@ pub struct FrameContacts {
 
 /// Where forces come from.
 pub enum ForceSource<'a> {
-    /// Phase 3's forces.
+    /// Phase 3's forces, as planned: linear between keyframes.
     Planned(&'a ForceTrajectory),
+    /// Phase 3's forces resolved at each frame: of the pyramid forces that best balance the
+    /// frame, those nearest the planned ones (`RESOLVE_PRIOR_WEIGHT`).
+    Resolved(&'a ForceTrajectory),
     /// The best pyramid forces per frame.
     BestPerFrame,
 }
+
+/// Weight of ‖f − f_planned‖² against the squared wrench residual when phase 3's forces are
+/// resolved per frame (`ForcePrior::weight`): small, so that the frame balances as well as its
+/// contacts allow, and among the forces that do, the planned distribution is kept.
+pub const RESOLVE_PRIOR_WEIGHT: f64 = 1e-3;
 
 /// Everything needed to measure a motion.
 pub struct MetricsProblem<'a> {
@@ -227,7 +235,11 @@ fn measure_frame(
     };
     let fs: Vec<DVec3> = match forces {
         ForceSource::Planned(ft) => ft.at(k, u).collect(),
-        ForceSource::BestPerFrame => {
+        ForceSource::Resolved(_) | ForceSource::BestPerFrame => {
+            let planned: Option<Vec<DVec3>> = match forces {
+                ForceSource::Resolved(ft) => Some(ft.at(k, u).collect()),
+                _ => None,
+            };
             let r0 = balance_residual(model, data, &s.q, &s.qd, &s.qdd, &[]);
             let pts: Vec<ContactPoint> = held
                 .iter()
@@ -238,13 +250,16 @@ fn measure_frame(
                     grip: h.grip,
                 })
                 .collect();
-            solve_contact_forces(
+            solve_contact_forces_near(
                 &pts,
                 data.com,
-                -r0.linear,
-                -r0.angular,
+                (-r0.linear, -r0.angular),
                 weight,
                 &ForceSettings::default(),
+                planned.as_deref().map(|f| ForcePrior {
+                    forces: f,
+                    weight: RESOLVE_PRIOR_WEIGHT,
+                }),
                 &mut w.forces,
             )
             .forces

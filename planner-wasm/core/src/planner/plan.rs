@@ -122,8 +122,11 @@ impl Regrasp {
 pub struct Timings {
     pub phase1_ms: f64,
     pub phase2_ms: f64,
+    /// Phase 3, and the final snapshot when its forces were resolved per frame (the resolve is
+    /// part of the plan's output; the metrics come out of the same pass).
     pub phase3_ms: f64,
-    /// The three snapshots' metrics together (each is measured as its phase ends).
+    /// The snapshots' metrics (each is measured as its phase ends), the final one's only when its
+    /// forces are not resolved (see `phase3_ms`).
     pub metrics_ms: f64,
     pub total_ms: f64,
 }
@@ -163,7 +166,13 @@ pub struct PlanOutput {
     #[serde(rename = "final")]
     pub final_: Snapshot,
     pub phase2: Vec<SegmentReport>,
+    /// Phase 3's worst values, with its planned forces (linear between keyframes).
     pub phase3: FullDofStats,
+    /// Where the final snapshot's forces come from: "resolved" (phase 3's, resolved at each
+    /// frame near the planned ones: `metrics::ForceSource::Resolved`), "planned" (as planned: a
+    /// run stopped by a cancel or its time budget), or "best" (phase 3 did not run: the best
+    /// pyramid forces of each frame of the collision-free motion).
+    pub final_forces: &'static str,
     /// Phase 3's forces as friction-pyramid coefficients (empty when phase 3 did not run).
     #[serde(skip)]
     pub force_coefficients: ForceCoefficients,
@@ -408,16 +417,27 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         .then(|| full_dof(&p3, &start3, &params.full_dof_settings(), control));
     let t3 = (control.now)();
 
-    // The final snapshot's metrics, and the final frames.
-    let final_snap = match &result {
-        Some(r) => snap(&r.trajectory, ForceSource::Planned(&r.forces)),
-        None => cf_snap.clone(),
+    // The final snapshot's metrics, and the final frames. Phase 3's forces are linear between
+    // keyframes; each frame's are then resolved on their own, near the planned ones (climb's
+    // worst residual 9.2 → 0.7 % of body weight), unless the plan was stopped early, when a
+    // cancel waits only for the planned forces' measurement.
+    let (final_snap, final_forces) = match &result {
+        Some(r) if control.should_stop() => (
+            snap(&r.trajectory, ForceSource::Planned(&r.forces)),
+            "planned",
+        ),
+        Some(r) => (
+            snap(&r.trajectory, ForceSource::Resolved(&r.forces)),
+            "resolved",
+        ),
+        None => (cf_snap.clone(), "best"),
     };
     let samples = times
         .iter()
         .map(|&t| final_snap.trajectory.eval(t))
         .collect();
     let t4 = (control.now)();
+    let resolved = final_forces == "resolved";
     let mut diagnostics = diagnose(&schedule, input.durations);
     if diagnostics.is_empty() {
         diagnostics.extend(unbalanced(&final_snap, &times, model.total_mass()));
@@ -433,6 +453,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         final_: final_snap,
         phase2,
         phase3: result.as_ref().map_or_else(Default::default, |r| r.stats),
+        final_forces,
         force_coefficients: result
             .as_ref()
             .map_or_else(Default::default, |r| r.coefficients.clone()),
@@ -447,8 +468,8 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         timings: Timings {
             phase1_ms: t1 - start,
             phase2_ms: t2 - t1m,
-            phase3_ms: t3 - t2m,
-            metrics_ms: (t1m - t1) + (t2m - t2) + (t4 - t3),
+            phase3_ms: t3 - t2m + if resolved { t4 - t3 } else { 0.0 },
+            metrics_ms: (t1m - t1) + (t2m - t2) + if resolved { 0.0 } else { t4 - t3 },
             total_ms: t4 - start,
         },
         cancelled: control.cancelled(),
