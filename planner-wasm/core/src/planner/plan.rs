@@ -442,6 +442,14 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     if diagnostics.is_empty() {
         diagnostics.extend(unbalanced(&final_snap, &times, model.total_mass()));
     }
+    if !params.full_dof.free_end_velocities {
+        diagnostics.extend(unbalanced_rest_poses(
+            model,
+            input.poses,
+            params,
+            &final_snap.per_frame.force_residual_pct_weight,
+        ));
+    }
     diagnostics.extend(regrasps.iter().map(Regrasp::describe));
     Ok(PlanOutput {
         samples,
@@ -875,6 +883,49 @@ fn unbalanced(snap: &Snapshot, times: &[f64], mass: f64) -> Option<String> {
             times.get(frame).copied().unwrap_or(0.0)
         )
     })
+}
+
+/// A key pose the motion holds at rest whose contacts cannot hold it still, as given, by more
+/// than this fraction of the body weight is reported (the 2 % bar of a balanced frame).
+pub const REST_POSE_TOLERANCE: f64 = 0.02;
+
+/// The diagnoses of the first and last key poses, where the motion starts and ends at rest,
+/// whose contacts cannot hold them still as given (`static_balance`) and whose final frame is
+/// not balanced either (phase 3 moves a key pose only as far as its contacts stay held, and
+/// often that is far enough: crawl's first pose, 23 cm outside its support, ends balanced).
+/// Crawl's last pose stands on the left foot alone with its centre of mass 40 cm to the side.
+fn unbalanced_rest_poses(
+    model: &Model,
+    poses: &[RepairedPose],
+    params: &PlanParams,
+    final_residual_pct: &[f64],
+) -> Vec<String> {
+    use crate::planner::static_balance::static_balance;
+    let last = poses.len().saturating_sub(1);
+    let ends = if last == 0 { vec![0] } else { vec![0, last] };
+    ends.into_iter()
+        .filter_map(|i| {
+            let active: Vec<Limb> = poses[i].contacts.iter().map(|c| c.limb).collect();
+            let b = static_balance(
+                model,
+                &poses[i].q,
+                &active,
+                &params.grip_limbs,
+                params.friction,
+                REST_POSE_TOLERANCE,
+            )
+            .ok()?;
+            let frame = if i == 0 { 0 } else { final_residual_pct.len().checked_sub(1)? };
+            let residual = *final_residual_pct.get(frame)?;
+            let end = if i == 0 { "starts" } else { "ends" };
+            (!b.balanced && residual > 100.0 * REST_POSE_TOLERANCE).then(|| {
+                format!(
+                    "key pose {i}: the motion {end} at rest there, but its contacts cannot hold it still as given ({}), and the final motion's residual there is {residual:.1} % of body weight; add the contact that carries it, or a pose after it that regains balance",
+                    b.explanation.trim_start_matches("Not balanced: ").trim_end_matches('.'),
+                )
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]
