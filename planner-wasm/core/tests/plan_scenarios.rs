@@ -161,18 +161,6 @@ fn crawling_regrasps_a_hold_no_motion_can_keep_instead_of_sliding_on_it() {
     assert_eq!(r.limb, Limb::RightHand);
     assert!(r.joint_gap_rad > 2.0, "{r:?}");
     assert_diagnosis(&out.diagnostics, &["segment 19", "right hand lets go"]);
-    // The last pose stands on the left foot alone, its centre of mass to the side of it, and the
-    // motion ends there at rest: the plan says so (the first, 23 cm outside its support too,
-    // ends balanced: no word of it).
-    assert_diagnosis(
-        &out.diagnostics,
-        &["key pose 27", "ends at rest", "outside the support polygon"],
-    );
-    assert!(
-        !out.diagnostics.iter().any(|d| d.starts_with("key pose 0")),
-        "{:?}",
-        out.diagnostics
-    );
     let m = out.inserted_per_segment;
     let key_times = &out.final_.trajectory.times;
     let (t0, t1) = (key_times[19 * (m + 1)], key_times[20 * (m + 1)]);
@@ -206,6 +194,16 @@ fn a_motion_without_any_support_ends_with_a_diagnosis() {
     params.full_dof.free_end_velocities = false;
     let out = plan(&sc, &params).output;
     assert_diagnosis(&out.diagnostics, &["segment 0", "cannot balance"]);
+    // The motion ends at rest in the air: the end pose itself is named, and why.
+    assert_diagnosis(
+        &out.diagnostics,
+        &["key pose 1", "ends at rest", "nothing supports the body"],
+    );
+    assert!(
+        !out.diagnostics.iter().any(|d| d.starts_with("key pose 0")),
+        "the first pose stands: {:?}",
+        out.diagnostics
+    );
     assert!(
         out.final_.summary.max_force_residual_pct_weight > 50.0,
         "no support means no balance"
