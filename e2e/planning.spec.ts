@@ -203,6 +203,40 @@ test('a scenario with view_from (push) opens looking from its side; walk goes ba
   expect(near(await dir(), initial), `${await dir()}`).toBe(true);
 });
 
+test('truck opens with its scene see-through so the character inside shows; the switch makes it opaque; walk opens opaque', async ({ page }, testInfo) => {
+  await openApp(page);
+  const toggle = page.getByRole('checkbox', { name: 'See-through scene' });
+  await expect(toggle).not.toBeChecked();
+  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('truck');
+  await expect.poll(() => poise(page).get('loadedScenario'), { timeout: 30_000 }).toBe('truck');
+  await expect.poll(() => poise(page).get('shown')).toBe('pose');
+  await expect(toggle).toBeChecked();
+  expect(await poise(page).get('sceneSeeThrough')).toBe(true);
+  // How much of the character's box changes when the character is hidden: little when the
+  // truck's walls cover it.
+  const box = await page.evaluate(() => (window as any).poise.characterScreenBox());
+  expect(box.height).toBeGreaterThan(20);
+  const characterShows = async () => {
+    const withCharacter = await shot(page);
+    await page.evaluate(() => (window as any).poise.setCharacterVisible(false));
+    const without = await shot(page);
+    await page.evaluate(() => (window as any).poise.setCharacterVisible(true));
+    return changedFraction(withCharacter, without, box);
+  };
+  const through = await characterShows();
+  await page.screenshot({ path: testInfo.outputPath('truck-see-through.png') });
+  await toggle.uncheck();
+  expect(await poise(page).get('sceneSeeThrough')).toBe(false);
+  const opaque = await characterShows();
+  await page.screenshot({ path: testInfo.outputPath('truck-opaque.png') });
+  console.log(`truck: the character changes ${(100 * through).toFixed(1)} % of its box see-through, ${(100 * opaque).toFixed(1)} % opaque`);
+  expect(through).toBeGreaterThan(0.1);
+  expect(through).toBeGreaterThan(2 * opaque);
+  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('walk');
+  await expect.poll(() => poise(page).get('loadedScenario'), { timeout: 30_000 }).toBe('walk');
+  await expect(toggle).not.toBeChecked();
+});
+
 for (const isolated of [true, false]) {
   test(`Cancel during a climb plan stops it and walk plans afterwards (${isolated ? 'threads' : 'single-threaded'})`, async ({ page }, testInfo) => {
     await openApp(page, isolated ? '/' : NON_ISOLATED_URL);

@@ -88,7 +88,7 @@ const metrics = new MetricsPanel();
 const progress = new PlanProgress();
 const plots = new Plots(byId('plots'), (t) => { player.clock.pause(); player.clock.seek(t); });
 new KeyPosePanel(store, (m) => alerts.show('That edit is not possible', m));
-new OverlayPanel(player);
+const overlayPanel = new OverlayPanel(player, (v) => viewport.setSceneSeeThrough(v));
 new Transport(player.clock);
 async function currentScenario() {
   const p = store.project;
@@ -359,6 +359,7 @@ function ensureSession(p: Project): Promise<LoadedScenario> {
     attachSkin(p, i);
     viewport.setScene(i.scene.positions, i.scene.indices, i.scene.groundZ);
     viewport.setViewDirection(...(i.viewFrom ?? DEFAULT_VIEW_FROM));
+    overlayPanel.setSeeThrough(i.seeThrough);
     lastPlan = null;
     showPlanButton.disabled = true;
     setExportsEnabled(false);
@@ -605,6 +606,7 @@ window.poise = {
   /** The drawn character's box on screen (CSS px), or null. */
   characterScreenBox() { return player.characterScreenBox() ?? viewport.characterScreenBox(); },
   setSceneVisible(v: boolean) { viewport.setSceneVisible(v); },
+  get sceneSeeThrough() { return viewport.sceneSeeThrough; },
   get sceneTriangles() { return viewport.sceneTriangles; },
   get loadedScenario() { return loaded?.name ?? null; },
   get shown() { return shown; },

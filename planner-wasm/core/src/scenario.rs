@@ -77,6 +77,11 @@ pub struct ScenarioSpec {
     /// Display only: the planner ignores it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub view_from: Option<[f64; 3]>,
+    /// The app first draws the scene translucent, so that a character inside it shows (truck's
+    /// key poses are inside the truck, hidden from every side). Display only, as `view_from`;
+    /// the user's "See-through scene" switch changes it.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub see_through: bool,
 }
 
 /// The character of a scenario.

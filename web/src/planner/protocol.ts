@@ -180,6 +180,8 @@ export interface LoadedScenario {
   pose: Motion;
   /** The scenario's `view_from`: the direction (planner frame) the camera first looks from, or null. */
   viewFrom: [number, number, number] | null;
+  /** The scenario's `see_through`: draw its scene translucent at first (a character inside it shows). */
+  seeThrough: boolean;
 }
 
 /** Summary figures of the final plan: the `metrics` object of result.json (SI units). */

@@ -160,8 +160,12 @@ async function loadScenario(wasm: WasmModule, name: string, url: string, custom?
   const keyPoses = JSON.parse(s.keyPoses()) as SessionKeyPose[];
   const scene = s.sceneMesh() as SceneMesh;
   const pose = s.poseMotion(0, JSON.stringify(toSession(keyPoses[0]))) as Motion;
-  const view = (JSON.parse(json) as { view_from?: [number, number, number] }).view_from; // checked by the Session
-  return { scenario: name, character, report, keyPoses, scene, pose, viewFrom: view ?? null };
+  // Checked by the Session (`see_through` must be a boolean there).
+  const display = JSON.parse(json) as { view_from?: [number, number, number]; see_through?: boolean };
+  return {
+    scenario: name, character, report, keyPoses, scene, pose,
+    viewFrom: display.view_from ?? null, seeThrough: display.see_through === true,
+  };
 }
 
 function requireSession(name: string) {

@@ -1,7 +1,12 @@
-/** The "Overlays" checkboxes: each toggles one of the player's overlays. */
+/**
+ * The "Overlays" checkboxes: each toggles one of the player's overlays; and "See-through scene",
+ * which draws the scene translucent (a scenario may start with it on: `see_through`).
+ */
 import type { OverlayId } from '../overlays/Overlay';
 import type { Player } from '../player/Player';
 import { byId, el } from './el';
+
+const SEE_THROUGH_TITLE = 'Draw the scene translucent, to see the character inside it (the truck)';
 
 export const OVERLAY_LABELS: { id: OverlayId; label: string; title: string }[] = [
   { id: 'contacts', label: 'Contact points', title: 'Contact points: amber when active, grey when free' },
@@ -16,7 +21,9 @@ export const OVERLAY_LABELS: { id: OverlayId; label: string; title: string }[] =
 ];
 
 export class OverlayPanel {
-  constructor(player: Player) {
+  private readonly seeThrough: HTMLInputElement;
+
+  constructor(player: Player, private readonly onSeeThrough: (v: boolean) => void) {
     const box = byId<HTMLDivElement>('overlays');
     const inputs = new Map<OverlayId, HTMLInputElement>();
     for (const o of OVERLAY_LABELS) {
@@ -29,5 +36,14 @@ export class OverlayPanel {
       const input = inputs.get(id);
       if (input) input.checked = v;
     });
+    this.seeThrough = el('input', { type: 'checkbox', 'data-view': 'see-through', title: SEE_THROUGH_TITLE });
+    this.seeThrough.onchange = () => onSeeThrough(this.seeThrough.checked);
+    box.append(el('label', { class: 'check', title: SEE_THROUGH_TITLE }, this.seeThrough, ' See-through scene'));
+  }
+
+  /** Sets the see-through switch (a scenario's default as it loads) and applies it. */
+  setSeeThrough(v: boolean) {
+    this.seeThrough.checked = v;
+    this.onSeeThrough(v);
   }
 }

@@ -10,6 +10,19 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { makePlannerWorldGroup, plannerToThree } from './frames';
 
+/** Opacity of a see-through scene: the character inside stays readable, the walls still show. */
+const SEE_THROUGH_OPACITY = 0.28;
+
+/** A translucent scene neither writes depth (what is behind shows) nor casts shadows. */
+function applySeeThrough(mesh: THREE.Mesh, v: boolean) {
+  const m = mesh.material as THREE.MeshStandardMaterial;
+  mesh.castShadow = !v;
+  m.transparent = v;
+  m.opacity = v ? SEE_THROUGH_OPACITY : 1;
+  m.depthWrite = !v;
+  m.needsUpdate = true;
+}
+
 export class Viewport {
   readonly renderer: THREE.WebGLRenderer;
   readonly scene = new THREE.Scene();
@@ -19,6 +32,8 @@ export class Viewport {
   character: THREE.Object3D | null = null;
   /** The scenario's scene (in `world`, planner coordinates), if one is set. */
   sceneMesh: THREE.Mesh | null = null;
+  /** The scene is drawn translucent (`setSceneSeeThrough`); kept across `setScene`. */
+  sceneSeeThrough = false;
   private ground!: THREE.Mesh;
   private grid!: THREE.GridHelper;
   private sun!: THREE.DirectionalLight;
@@ -109,9 +124,9 @@ export class Viewport {
         color: 0xb8b2a7, roughness: 0.85, metalness: 0, side: THREE.DoubleSide,
         polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
       }));
-      mesh.castShadow = true;
       mesh.receiveShadow = true;
       mesh.name = 'scene';
+      applySeeThrough(mesh, this.sceneSeeThrough);
       this.world.add(mesh);
       this.sceneMesh = mesh;
       box = box.union(flat.boundingBox!);
@@ -134,6 +149,13 @@ export class Viewport {
 
   setSceneVisible(v: boolean) {
     if (this.sceneMesh) this.sceneMesh.visible = v;
+    this.requestRender();
+  }
+
+  /** Draws the scene translucent (`v`), so that what is inside it shows, or opaque. */
+  setSceneSeeThrough(v: boolean) {
+    this.sceneSeeThrough = v;
+    if (this.sceneMesh) applySeeThrough(this.sceneMesh, v);
     this.requestRender();
   }
 
