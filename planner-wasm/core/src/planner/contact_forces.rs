@@ -308,7 +308,7 @@ mod tests {
     #[test]
     fn a_prior_chooses_among_forces_that_balance_equally_well() {
         // Standing: the forces without a prior, then the same with a squeeze added between two
-        // points of the right sole (10 N along the line joining them, towards each other: no
+        // points of the second sole (10 N along the line joining them, towards each other: no
         // net force, no moment). With that as the prior the solve keeps the squeeze and still
         // balances; with the unbalanced prior "no force at all" it still balances.
         let (m, g) = (75.0, 9.81);
@@ -319,7 +319,7 @@ mod tests {
         let s = ForceSettings::default();
         let plain = solve_contact_forces_near(&pts, com, w, m * g, &s, None, &mut ws);
         let mut squeezed = plain.forces.clone();
-        // Points 4 and 5 of the right sole: (−0.08, 0.05) and (0.18, 0.05).
+        // Points 4 and 5, of the second sole: (−0.08, 0.05) and (0.18, 0.05).
         squeezed[4] += DVec3::X * 10.0;
         squeezed[5] -= DVec3::X * 10.0;
         for (prior, kept) in [
