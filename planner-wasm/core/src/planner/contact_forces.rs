@@ -75,6 +75,8 @@ pub struct ForceWorkspace {
     gram: Vec<f64>,
     rhs: Vec<f64>,
     beta: Vec<f64>,
+    row: Vec<f64>,
+    nonzero: Vec<usize>,
     nnls: NnlsWorkspace,
 }
 
@@ -86,6 +88,8 @@ impl Default for ForceWorkspace {
             gram: vec![],
             rhs: vec![],
             beta: vec![],
+            row: vec![],
+            nonzero: vec![],
             nnls: NnlsWorkspace::new(64),
         }
     }
@@ -146,7 +150,7 @@ pub fn solve_contact_forces(
         (force_required, moment_required),
         weight_scale,
         settings,
-        None,
+        ForceGoals::default(),
         ws,
     )
 }
@@ -160,20 +164,39 @@ pub struct ForcePrior<'a> {
     pub weight: f64,
 }
 
+/// More least-squares rows for [`solve_contact_forces_near`]: row r asks
+/// Σ_i a_{r,i} · f_i = `targets[r]` with weight `weights[r]` (per squared unit of the row), the
+/// a_{r,i} in `coefficients[r * points + i]` (zero for a point the row does not see). Joint
+/// torques over their limits are such rows: τ_j = τ0_j − Σ_i S_j(p_i) · f_i.
+#[derive(Clone, Copy, Debug)]
+pub struct ForceRows<'a> {
+    pub coefficients: &'a [DVec3],
+    pub targets: &'a [f64],
+    pub weights: &'a [f64],
+}
+
+/// What [`solve_contact_forces_near`] asks of the forces besides balance.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ForceGoals<'a> {
+    pub prior: Option<ForcePrior<'a>>,
+    pub rows: Option<ForceRows<'a>>,
+}
+
 /// [`solve_contact_forces`] for `wrench_required` = (force (N), moment (N·m about `com`)), and,
-/// with a `prior`, min ‖A β − w_req‖²_W + w_p Σ_i ‖f_i(β) − f_prior,i‖² + ε ‖β‖², β ≥ 0: of the
+/// with a `goals.prior`, min ‖A β − w_req‖²_W + w_p Σ_i ‖f_i(β) − f_prior,i‖² + ε ‖β‖², β ≥ 0: of the
 /// forces that balance equally well, those nearest the prior (a small `w_p` keeps the residual
-/// almost as low as without it).
+/// almost as low as without it); `goals.rows` add their weighted squares to that.
 pub fn solve_contact_forces_near(
     points: &[ContactPoint],
     com: DVec3,
     wrench_required: (DVec3, DVec3),
     weight_scale: f64,
     settings: &ForceSettings,
-    prior: Option<ForcePrior>,
+    goals: ForceGoals,
     ws: &mut ForceWorkspace,
 ) -> ForceSolution {
     let (force_required, moment_required) = wrench_required;
+    let ForceGoals { prior, rows } = goals;
     let k = settings.pyramid_edges.max(3);
     let nvar = points.len() * k;
     ws.edges.clear();
@@ -227,6 +250,29 @@ pub fn solve_contact_forces_near(
                 for b in 0..k {
                     let ib = pi * k + b;
                     ws.gram[ia * nvar + ib] += pr.weight * ea.dot(ws.edges[ib]);
+                }
+            }
+        }
+    }
+    if let Some(r) = rows.filter(|_| !points.is_empty()) {
+        let np = points.len();
+        assert_eq!(
+            r.coefficients.len(),
+            r.targets.len() * np,
+            "a coefficient per row and point"
+        );
+        assert_eq!(r.weights.len(), r.targets.len(), "a weight per row");
+        let row = &mut ws.row;
+        for ((a, &target), &wr) in r.coefficients.chunks(np).zip(r.targets).zip(r.weights) {
+            // The row over β, and where it is not zero.
+            row.clear();
+            row.extend((0..nvar).map(|b| a[b / k].dot(ws.edges[b])));
+            ws.nonzero.clear();
+            ws.nonzero.extend((0..nvar).filter(|&b| row[b] != 0.0));
+            for &i in &ws.nonzero {
+                ws.rhs[i] += wr * row[i] * target;
+                for &j in &ws.nonzero {
+                    ws.gram[i * nvar + j] += wr * row[i] * row[j];
                 }
             }
         }
@@ -317,7 +363,8 @@ mod tests {
         let mut ws = ForceWorkspace::default();
         let pts = feet(0.0);
         let s = ForceSettings::default();
-        let plain = solve_contact_forces_near(&pts, com, w, m * g, &s, None, &mut ws);
+        let plain =
+            solve_contact_forces_near(&pts, com, w, m * g, &s, ForceGoals::default(), &mut ws);
         let mut squeezed = plain.forces.clone();
         // Points 4 and 5, of the second sole: (−0.08, 0.05) and (0.18, 0.05).
         squeezed[4] += DVec3::X * 10.0;
@@ -330,7 +377,18 @@ mod tests {
                 forces: &prior,
                 weight: 1e-3,
             };
-            let sol = solve_contact_forces_near(&pts, com, w, m * g, &s, Some(p), &mut ws);
+            let sol = solve_contact_forces_near(
+                &pts,
+                com,
+                w,
+                m * g,
+                &s,
+                ForceGoals {
+                    prior: Some(p),
+                    rows: None,
+                },
+                &mut ws,
+            );
             assert!(
                 sol.force_residual.length() < 1e-3 * m * g,
                 "{:?}",

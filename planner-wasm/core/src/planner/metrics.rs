@@ -16,7 +16,8 @@ use crate::model::Model;
 use crate::parallel::par_map_init;
 use crate::planner::collision_cost::{CollisionCost, CollisionWorkspace};
 use crate::planner::contact_forces::{
-    solve_contact_forces_near, ContactPoint, ForcePrior, ForceSettings, ForceWorkspace,
+    solve_contact_forces_near, ContactPoint, ForceGoals, ForcePrior, ForceRows, ForceSettings,
+    ForceWorkspace,
 };
 use crate::planner::display::{body_poses, DisplayFrames};
 use crate::planner::full_dof::{BodyPoint, ForceTrajectory, HeldContact};
@@ -96,7 +97,8 @@ pub enum ForceSource<'a> {
     /// Phase 3's forces, as planned: linear between keyframes.
     Planned(&'a ForceTrajectory),
     /// Phase 3's forces resolved at each frame: of the pyramid forces that best balance the
-    /// frame, those nearest the planned ones (`RESOLVE_PRIOR_WEIGHT`).
+    /// frame, those nearest the planned ones (`RESOLVE_PRIOR_WEIGHT`), the joints they put over
+    /// their effort limits asked back to them (`RESOLVE_LIMIT_*`).
     Resolved(&'a ForceTrajectory),
     /// The best pyramid forces per frame.
     BestPerFrame,
@@ -140,6 +142,92 @@ struct Workspace {
     col: CollisionWorkspace,
     forces: ForceWorkspace,
     contacts: Vec<ContactForce>,
+    rows: TorqueRows,
+}
+
+/// Weight of a joint's squared excess over its limit in the per-frame resolve, per squared
+/// effort limit, against the wrench residual's N²: a joint 10 % over its limit weighs as much as
+/// a residual of about 0.14 % of a 75 kg body's weight.
+pub const RESOLVE_LIMIT_WEIGHT: f64 = 100.0;
+
+/// The resolve's joints are asked back to this fraction of their effort limits (the margin
+/// phase 3 aims inside by, `FullDofSettings::torque_margin`).
+pub const RESOLVE_LIMIT_FRACTION: f64 = 0.96;
+
+/// At most this many re-solves with the joints found over their limits added.
+pub const RESOLVE_LIMIT_PASSES: usize = 3;
+
+/// The torque-limit rows of a frame's resolve (`ForceRows`), reused from frame to frame.
+#[derive(Default)]
+struct TorqueRows {
+    coefficients: Vec<DVec3>,
+    targets: Vec<f64>,
+    weights: Vec<f64>,
+    joints: Vec<usize>,
+}
+
+impl TorqueRows {
+    fn clear(&mut self) {
+        self.coefficients.clear();
+        self.targets.clear();
+        self.weights.clear();
+        self.joints.clear();
+    }
+
+    fn as_rows(&self) -> ForceRows<'_> {
+        ForceRows {
+            coefficients: &self.coefficients,
+            targets: &self.targets,
+            weights: &self.weights,
+        }
+    }
+
+    /// Adds a row for each actuated joint (finite effort limit e_j) that the forces `fs` (one per
+    /// held point) put over `RESOLVE_LIMIT_FRACTION` of its limit and that has none yet:
+    /// τ_j = τ0_j − Σ_i S_j(p_i) · f_i asked to be ±fraction · e_j, so the row is
+    /// Σ_i (S_j(p_i) / e_j) · f_i = (τ0_j ∓ fraction · e_j) / e_j. `data` holds the RNEA without
+    /// contacts at the frame (τ0 in `data.tau`, the joints' world motion subspaces in `data.s`).
+    /// True when it added one.
+    fn add_over_limits(
+        &mut self,
+        model: &Model,
+        data: &Data,
+        points: &[BodyPoint],
+        held: &[HeldContact],
+        positions: &[DVec3],
+        fs: &[DVec3],
+    ) -> bool {
+        let mut added = false;
+        for (j, joint) in model.joints.iter().enumerate() {
+            let e = joint.limits.effort;
+            if !(joint.actuated && e.is_finite() && e > 0.0) || self.joints.contains(&j) {
+                continue;
+            }
+            let column = |h: &HeldContact| {
+                if model.is_ancestor(j, points[h.point].joint) {
+                    data.s[j].point_velocity(positions[h.point])
+                } else {
+                    DVec3::ZERO
+                }
+            };
+            let tau = data.tau[j]
+                - held
+                    .iter()
+                    .zip(fs)
+                    .map(|(h, f)| column(h).dot(*f))
+                    .sum::<f64>();
+            let bound = RESOLVE_LIMIT_FRACTION * e;
+            if tau.abs() <= bound {
+                continue;
+            }
+            self.coefficients.extend(held.iter().map(|h| column(h) / e));
+            self.targets.push((data.tau[j] - bound * tau.signum()) / e);
+            self.weights.push(RESOLVE_LIMIT_WEIGHT);
+            self.joints.push(j);
+            added = true;
+        }
+        added
+    }
 }
 
 /// What `measure` finds in a motion, one entry per frame where it is per frame.
@@ -169,6 +257,7 @@ pub fn measure(
             col: CollisionWorkspace::default(),
             forces: ForceWorkspace::default(),
             contacts: vec![],
+            rows: TorqueRows::default(),
         },
         |w, &t| measure_frame(p, traj, t, &forces, w),
     );
@@ -250,19 +339,36 @@ fn measure_frame(
                     grip: h.grip,
                 })
                 .collect();
-            solve_contact_forces_near(
-                &pts,
-                data.com,
-                (-r0.linear, -r0.angular),
-                weight,
-                &ForceSettings::default(),
-                planned.as_deref().map(|f| ForcePrior {
-                    forces: f,
-                    weight: RESOLVE_PRIOR_WEIGHT,
-                }),
-                &mut w.forces,
-            )
-            .forces
+            let wrench = (-r0.linear, -r0.angular);
+            let settings = ForceSettings::default();
+            let prior = planned.as_deref().map(|f| ForcePrior {
+                forces: f,
+                weight: RESOLVE_PRIOR_WEIGHT,
+            });
+            let solve = |rows: Option<ForceRows>, ws: &mut ForceWorkspace| {
+                let goals = ForceGoals { prior, rows };
+                solve_contact_forces_near(&pts, data.com, wrench, weight, &settings, goals, ws)
+                    .forces
+            };
+            let mut fs = solve(None, &mut w.forces);
+            // Joints the forces put over their limits are asked back to them, until none is
+            // (or `RESOLVE_LIMIT_PASSES`): a hinge by active sets. data.tau still holds τ0.
+            let passes = if prior.is_some() {
+                RESOLVE_LIMIT_PASSES
+            } else {
+                0
+            };
+            w.rows.clear();
+            for _ in 0..passes {
+                if !w
+                    .rows
+                    .add_over_limits(model, data, p.points, held, &fc.positions, &fs)
+                {
+                    break;
+                }
+                fs = solve(Some(w.rows.as_rows()), &mut w.forces);
+            }
+            fs
         }
     };
     let contacts = &mut w.contacts;
@@ -346,5 +452,165 @@ fn summarize(model: &Model, m: &FrameMetrics) -> SummaryMetrics {
         max_joint_limit_excess: max(&m.joint_limit_excess),
         torque_limit_violations: m.torque_limit_violations.iter().sum(),
         rms_torque_nm: rms(&per_joint),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithm::joint_torques;
+    use crate::character::rocketbox::{build_rocketbox, RocketboxOptions};
+    use crate::model::Limb;
+
+    const URDF: &str = include_str!("../../tests/fixtures/itomp/rocketbox_male.urdf");
+
+    /// Rocketbox standing still at q = 0 on both soles, and the sole points: (point, joint,
+    /// local, toe?) with the toes the points of positive local y.
+    fn standing() -> (Model, Vec<BodyPoint>, Vec<bool>, Vec<bool>, Trajectory) {
+        let model =
+            build_rocketbox(URDF, "rocketbox_male.urdf", &RocketboxOptions::default()).unwrap();
+        let (mut points, mut toe, mut left) = (vec![], vec![], vec![]);
+        for (ei, ee) in model.end_effectors.iter().enumerate() {
+            if !matches!(ee.limb, Limb::LeftFoot | Limb::RightFoot) {
+                continue;
+            }
+            let fr = &model.frames[ee.frame];
+            for cp in &ee.contact_points {
+                points.push(BodyPoint {
+                    effector: ei,
+                    joint: fr.joint,
+                    local: fr.placement.transform_point3(*cp),
+                });
+                toe.push(cp.y > 0.1);
+                left.push(ee.limb == Limb::LeftFoot);
+            }
+        }
+        let nv = model.nv();
+        let traj =
+            Trajectory::new(nv, vec![0.0, 1.0], vec![0.0; 2 * nv], vec![0.0; 2 * nv]).unwrap();
+        (model, points, toe, left, traj)
+    }
+
+    #[test]
+    fn resolved_forces_bring_a_joint_the_planned_ones_overload_back_within_its_limit() {
+        // Standing still. The planned forces balance, but lean the left sole's load onto its
+        // toes (the right sole making up for it), which loads a left ankle joint. With that joint's limit set between what the planned forces and the best
+        // balanced ones ask of it, the resolve keeps the frame balanced and brings the joint
+        // back inside its limit; the planned forces stay over it.
+        let (mut model, points, toe, left, traj) = standing();
+        let mut data = Data::new(&model);
+        let s = traj.eval(0.5);
+        forward_kinematics(&model, &mut data, &s.q);
+        let held: Vec<HeldContact> = points
+            .iter()
+            .enumerate()
+            .map(|(i, bp)| HeldContact {
+                point: i,
+                target: data.omi[bp.joint].transform_point3(bp.local),
+                normal: DVec3::Z,
+                grip: false,
+            })
+            .collect();
+        let weight = model.total_mass() * model.gravity.length();
+        let r0 = balance_residual(&model, &mut data, &s.q, &s.qd, &s.qdd, &[]);
+        let pts: Vec<ContactPoint> = held
+            .iter()
+            .map(|h| ContactPoint {
+                position: h.target,
+                normal: h.normal,
+                friction: 0.8,
+                grip: false,
+            })
+            .collect();
+        let solve = |rows: Option<ForceRows>| {
+            solve_contact_forces_near(
+                &pts,
+                data.com,
+                (-r0.linear, -r0.angular),
+                weight,
+                &ForceSettings::default(),
+                ForceGoals { prior: None, rows },
+                &mut ForceWorkspace::default(),
+            )
+            .forces
+        };
+        let best = solve(None);
+        // The planned forces: balanced too, with 240 N more on the left toes than on the left
+        // heels than the best ones put there (the right sole makes up for it).
+        let lean: Vec<DVec3> = (0..pts.len())
+            .map(|i| match (left[i], toe[i]) {
+                (true, true) => DVec3::Z,
+                (true, false) => -DVec3::Z,
+                _ => DVec3::ZERO,
+            })
+            .collect();
+        let leaning = |f: &[DVec3]| lean.iter().zip(f).map(|(a, f)| a.dot(*f)).sum::<f64>();
+        let planned = solve(Some(ForceRows {
+            coefficients: &lean,
+            targets: &[leaning(&best) + 240.0],
+            weights: &[1.0],
+        }));
+        assert!((leaning(&planned) - leaning(&best) - 240.0).abs() < 1.0);
+        let torques = |forces: &[DVec3], data: &mut Data| {
+            let contacts: Vec<ContactForce> = points
+                .iter()
+                .zip(forces)
+                .map(|(bp, f)| ContactForce {
+                    joint: bp.joint,
+                    point: bp.local,
+                    force: *f,
+                })
+                .collect();
+            let mut out = vec![0.0; model.nv()];
+            joint_torques(&model, data, &s.q, &s.qd, &s.qdd, &contacts, &mut out);
+            data.tau.clone()
+        };
+        let (tp, tb) = (torques(&planned, &mut data), torques(&best, &mut data));
+        let ankle = points[left.iter().position(|&l| l).unwrap()].joint;
+        let j = (0..model.nv())
+            .filter(|&j| model.is_ancestor(j, ankle) && model.joints[j].actuated)
+            .filter(|&j| model.joints[j].name.contains("left_foot"))
+            .max_by(|&a, &b| (tp[a] - tb[a]).abs().total_cmp(&(tp[b] - tb[b]).abs()))
+            .unwrap();
+        assert!(
+            tp[j].abs() > 2.0 * tb[j].abs() + 5.0,
+            "{}: {} against {} N·m",
+            model.joints[j].name,
+            tp[j],
+            tb[j]
+        );
+        model.joints[j].limits.effort = 0.5 * (tp[j].abs() + tb[j].abs() / RESOLVE_LIMIT_FRACTION);
+
+        let pairs = SelfCollisionPairs::new(&model);
+        let scene = Scene::ground_plane(-1.0).unwrap();
+        let problem = MetricsProblem {
+            model: &model,
+            scene: &scene,
+            pairs: &pairs,
+            points: &points,
+            held: &[held],
+            skip_scene: &[vec![false; model.capsules.len()]],
+            friction: 0.8,
+        };
+        let ft = ForceTrajectory {
+            start: vec![planned.clone()],
+            end: vec![planned],
+        };
+        let at = |src| measure(&problem, &traj, &[0.5], src).per_frame;
+        let (as_planned, resolved) = (
+            at(ForceSource::Planned(&ft)),
+            at(ForceSource::Resolved(&ft)),
+        );
+        assert!(
+            as_planned.force_residual_pct_weight[0] < 0.05,
+            "{as_planned:?}"
+        );
+        assert_eq!(as_planned.torque_limit_violations[0], 1);
+        assert_eq!(resolved.torque_limit_violations[0], 0, "{resolved:?}");
+        assert!(resolved.force_residual_pct_weight[0] < 0.05, "{resolved:?}");
+        assert_eq!(
+            resolved.friction_cone_violations[0] + resolved.pull_violations[0],
+            0
+        );
     }
 }
