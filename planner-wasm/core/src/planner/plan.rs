@@ -893,8 +893,8 @@ pub const REST_POSE_TOLERANCE: f64 = 0.02;
 /// whose contacts cannot hold them still as given (`static_balance`) and whose final frame is
 /// not balanced either (phase 3 moves a key pose only as far as its contacts stay held, and
 /// often that is far enough: crawl's first pose, 23 cm outside its support, ends balanced, and
-/// its last, on the left foot alone with its centre of mass 45 cm to the side, ends at 0.03 % of
-/// body weight after 400 iterations, at 4.6 % after 300). The truck's last pose is one.
+/// so does its last, on the left foot alone with its centre of mass 45 cm to the side, after 450
+/// iterations; after 300 it kept 4.6 % of body weight). The truck's last pose is one.
 fn unbalanced_rest_poses(
     model: &Model,
     poses: &[RepairedPose],
