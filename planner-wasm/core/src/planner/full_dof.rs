@@ -65,6 +65,18 @@ pub struct BodyPoint {
     pub local: DVec3,
 }
 
+impl BodyPoint {
+    /// End-effector `effector`'s contact point `cp` (m, in the effector's frame).
+    pub fn on_effector(model: &Model, effector: usize, cp: DVec3) -> BodyPoint {
+        let fr = &model.frames[model.end_effectors[effector].frame];
+        BodyPoint {
+            effector,
+            joint: fr.joint,
+            local: fr.placement.transform_point3(cp),
+        }
+    }
+}
+
 /// A contact held during a keyframe interval: which point, where it must stay, and the surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HeldContact {

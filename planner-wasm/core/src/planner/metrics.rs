@@ -474,13 +474,8 @@ mod tests {
             if !matches!(ee.limb, Limb::LeftFoot | Limb::RightFoot) {
                 continue;
             }
-            let fr = &model.frames[ee.frame];
             for cp in &ee.contact_points {
-                points.push(BodyPoint {
-                    effector: ei,
-                    joint: fr.joint,
-                    local: fr.placement.transform_point3(*cp),
-                });
+                points.push(BodyPoint::on_effector(&model, ei, *cp));
                 toe.push(cp.y > 0.1);
                 left.push(ee.limb == Limb::LeftFoot);
             }

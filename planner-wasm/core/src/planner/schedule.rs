@@ -58,14 +58,11 @@ impl ContactSchedule {
         let mut first_point = vec![];
         for (ei, ee) in model.end_effectors.iter().enumerate() {
             first_point.push(points.len());
-            let fr = &model.frames[ee.frame];
-            for cp in &ee.contact_points {
-                points.push(BodyPoint {
-                    effector: ei,
-                    joint: fr.joint,
-                    local: fr.placement.transform_point3(*cp),
-                });
-            }
+            points.extend(
+                ee.contact_points
+                    .iter()
+                    .map(|cp| BodyPoint::on_effector(model, ei, *cp)),
+            );
         }
         let end_capsules = |ei: usize| -> Vec<usize> {
             let joint = model.frames[model.end_effectors[ei].frame].joint;
