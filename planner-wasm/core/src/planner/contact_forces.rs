@@ -165,14 +165,14 @@ pub struct ForcePrior<'a> {
 }
 
 /// More least-squares rows for [`solve_contact_forces_near`]: row r asks
-/// Σ_i a_{r,i} · f_i = `targets[r]` with weight `weights[r]` (per squared unit of the row), the
+/// Σ_i a_{r,i} · f_i = `targets[r]`, each with `weight` (per squared unit of the rows), the
 /// a_{r,i} in `coefficients[r * points + i]` (zero for a point the row does not see). Joint
 /// torques over their limits are such rows: τ_j = τ0_j − Σ_i S_j(p_i) · f_i.
 #[derive(Clone, Copy, Debug)]
 pub struct ForceRows<'a> {
     pub coefficients: &'a [DVec3],
     pub targets: &'a [f64],
-    pub weights: &'a [f64],
+    pub weight: f64,
 }
 
 /// What [`solve_contact_forces_near`] asks of the forces besides balance.
@@ -261,9 +261,9 @@ pub fn solve_contact_forces_near(
             r.targets.len() * np,
             "a coefficient per row and point"
         );
-        assert_eq!(r.weights.len(), r.targets.len(), "a weight per row");
         let row = &mut ws.row;
-        for ((a, &target), &wr) in r.coefficients.chunks(np).zip(r.targets).zip(r.weights) {
+        let wr = r.weight;
+        for (a, &target) in r.coefficients.chunks(np).zip(r.targets) {
             // The row over β, and where it is not zero.
             row.clear();
             row.extend((0..nvar).map(|b| a[b / k].dot(ws.edges[b])));

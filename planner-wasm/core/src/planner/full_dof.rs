@@ -186,7 +186,7 @@ pub struct FullDofSettings {
     /// `full_dof::stall`. Climb sets 0 (`public/scenarios/climb.json`): its worst residual can
     /// rest for 50 iterations and fall again, and with its one stuck penetration (frame 322)
     /// that read as a stall: the browser's plan stopped at iteration 123 at 18.6 % of body
-    /// weight, and ends at 8.0 % at its 300.
+    /// weight (planned forces), and ran on to 8.0 % at 300; it now runs its 450.
     pub stall_window: usize,
     pub stall_improvement: f64,
     pub gradient: Gradient,
@@ -1445,18 +1445,14 @@ mod standing {
             ) {
                 continue;
             }
-            let fr = &model.frames[ee.frame];
+            let joint = model.frames[ee.frame].joint;
             for cp in &ee.contact_points {
-                let local = fr.placement.transform_point3(*cp);
-                targets.push(data.omi[fr.joint].transform_point3(local));
-                points.push(BodyPoint {
-                    effector: ei,
-                    joint: fr.joint,
-                    local,
-                });
+                let bp = BodyPoint::on_effector(&model, ei, *cp);
+                targets.push(data.omi[bp.joint].transform_point3(bp.local));
+                points.push(bp);
             }
             for (ci, c) in model.capsules.iter().enumerate() {
-                if c.joint == fr.joint {
+                if c.joint == joint {
                     skip_caps[ci] = true;
                 }
             }
@@ -1738,6 +1734,7 @@ mod standing {
                 held: &s.held,
                 skip_scene: &s.skip,
                 friction: 0.8,
+                torque_margin: FullDofSettings::default().torque_margin,
             };
             measure(
                 &mp,

@@ -119,6 +119,9 @@ pub struct MetricsProblem<'a> {
     pub held: &'a [Vec<HeldContact>],
     pub skip_scene: &'a [Vec<bool>],
     pub friction: f64,
+    /// Resolved forces ask the joints they overload back to this fraction below their effort
+    /// limits (phase 3's `FullDofSettings::torque_margin`).
+    pub torque_margin: f64,
 }
 
 /// One frame's entries of [`FrameMetrics`].
@@ -150,10 +153,6 @@ struct Workspace {
 /// a residual of about 0.14 % of a 75 kg body's weight.
 pub const RESOLVE_LIMIT_WEIGHT: f64 = 100.0;
 
-/// The resolve's joints are asked back to this fraction of their effort limits (the margin
-/// phase 3 aims inside by, `FullDofSettings::torque_margin`).
-pub const RESOLVE_LIMIT_FRACTION: f64 = 0.96;
-
 /// At most this many re-solves with the joints found over their limits added.
 pub const RESOLVE_LIMIT_PASSES: usize = 3;
 
@@ -162,28 +161,30 @@ pub const RESOLVE_LIMIT_PASSES: usize = 3;
 struct TorqueRows {
     coefficients: Vec<DVec3>,
     targets: Vec<f64>,
-    weights: Vec<f64>,
     joints: Vec<usize>,
+    /// The fraction of its effort limit a row asks its joint back to.
+    fraction: f64,
 }
 
 impl TorqueRows {
-    fn clear(&mut self) {
+    /// No rows, for a frame whose joints are asked back to `fraction` of their limits.
+    fn reset(&mut self, fraction: f64) {
         self.coefficients.clear();
         self.targets.clear();
-        self.weights.clear();
         self.joints.clear();
+        self.fraction = fraction;
     }
 
     fn as_rows(&self) -> ForceRows<'_> {
         ForceRows {
             coefficients: &self.coefficients,
             targets: &self.targets,
-            weights: &self.weights,
+            weight: RESOLVE_LIMIT_WEIGHT,
         }
     }
 
     /// Adds a row for each actuated joint (finite effort limit e_j) that the forces `fs` (one per
-    /// held point) put over `RESOLVE_LIMIT_FRACTION` of its limit and that has none yet:
+    /// held point) put over `self.fraction` of its limit and that has none yet:
     /// τ_j = τ0_j − Σ_i S_j(p_i) · f_i asked to be ±fraction · e_j, so the row is
     /// Σ_i (S_j(p_i) / e_j) · f_i = (τ0_j ∓ fraction · e_j) / e_j. `data` holds the RNEA without
     /// contacts at the frame (τ0 in `data.tau`, the joints' world motion subspaces in `data.s`).
@@ -203,26 +204,23 @@ impl TorqueRows {
             if !(joint.actuated && e.is_finite() && e > 0.0) || self.joints.contains(&j) {
                 continue;
             }
-            let column = |h: &HeldContact| {
+            // The row's coefficients, kept only if the joint is over.
+            let start = self.coefficients.len();
+            self.coefficients.extend(held.iter().map(|h| {
                 if model.is_ancestor(j, points[h.point].joint) {
-                    data.s[j].point_velocity(positions[h.point])
+                    data.s[j].point_velocity(positions[h.point]) / e
                 } else {
                     DVec3::ZERO
                 }
-            };
-            let tau = data.tau[j]
-                - held
-                    .iter()
-                    .zip(fs)
-                    .map(|(h, f)| column(h).dot(*f))
-                    .sum::<f64>();
-            let bound = RESOLVE_LIMIT_FRACTION * e;
+            }));
+            let row = &self.coefficients[start..];
+            let tau = data.tau[j] - e * row.iter().zip(fs).map(|(a, f)| a.dot(*f)).sum::<f64>();
+            let bound = self.fraction * e;
             if tau.abs() <= bound {
+                self.coefficients.truncate(start);
                 continue;
             }
-            self.coefficients.extend(held.iter().map(|h| column(h) / e));
             self.targets.push((data.tau[j] - bound * tau.signum()) / e);
-            self.weights.push(RESOLVE_LIMIT_WEIGHT);
             self.joints.push(j);
             added = true;
         }
@@ -358,7 +356,7 @@ fn measure_frame(
             } else {
                 0
             };
-            w.rows.clear();
+            w.rows.reset(1.0 - p.torque_margin);
             for _ in 0..passes {
                 if !w
                     .rows
@@ -543,7 +541,7 @@ mod tests {
         let planned = solve(Some(ForceRows {
             coefficients: &lean,
             targets: &[leaning(&best) + 240.0],
-            weights: &[1.0],
+            weight: 1.0,
         }));
         assert!((leaning(&planned) - leaning(&best) - 240.0).abs() < 1.0);
         let torques = |forces: &[DVec3], data: &mut Data| {
@@ -574,7 +572,8 @@ mod tests {
             tp[j],
             tb[j]
         );
-        model.joints[j].limits.effort = 0.5 * (tp[j].abs() + tb[j].abs() / RESOLVE_LIMIT_FRACTION);
+        let margin = crate::planner::full_dof::FullDofSettings::default().torque_margin;
+        model.joints[j].limits.effort = 0.5 * (tp[j].abs() + tb[j].abs() / (1.0 - margin));
 
         let pairs = SelfCollisionPairs::new(&model);
         let scene = Scene::ground_plane(-1.0).unwrap();
@@ -586,6 +585,7 @@ mod tests {
             held: &[held],
             skip_scene: &[vec![false; model.capsules.len()]],
             friction: 0.8,
+            torque_margin: margin,
         };
         let ft = ForceTrajectory {
             start: vec![planned.clone()],

@@ -18,6 +18,7 @@ use crate::planner::min_jerk::{min_jerk, KeyPoses};
 use crate::planner::params::PlanParams;
 use crate::planner::problem::RepairedPose;
 use crate::planner::schedule::ContactSchedule;
+use crate::planner::static_balance::static_balance;
 use crate::scene::Scene;
 use crate::trajectory::{Sample, Trajectory};
 use crate::{Error, Result};
@@ -131,6 +132,18 @@ pub struct Timings {
     pub total_ms: f64,
 }
 
+/// Where a plan's final forces come from (result.json's `phase3.final_forces`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FinalForces {
+    /// Phase 3's, resolved at each frame near the planned ones (`metrics::ForceSource::Resolved`).
+    Resolved,
+    /// Phase 3's as planned: a run stopped by a cancel or its time budget.
+    Planned,
+    /// Phase 3 did not run: the best pyramid forces of each frame of the collision-free motion.
+    Best,
+}
+
 /// A trajectory with its measured quality.
 #[derive(Clone, Debug, Serialize)]
 pub struct Snapshot {
@@ -168,11 +181,8 @@ pub struct PlanOutput {
     pub phase2: Vec<SegmentReport>,
     /// Phase 3's worst values, with its planned forces (linear between keyframes).
     pub phase3: FullDofStats,
-    /// Where the final snapshot's forces come from: "resolved" (phase 3's, resolved at each
-    /// frame near the planned ones: `metrics::ForceSource::Resolved`), "planned" (as planned: a
-    /// run stopped by a cancel or its time budget), or "best" (phase 3 did not run: the best
-    /// pyramid forces of each frame of the collision-free motion).
-    pub final_forces: &'static str,
+    /// Where the final snapshot's forces come from.
+    pub final_forces: FinalForces,
     /// Phase 3's forces as friction-pyramid coefficients (empty when phase 3 did not run).
     #[serde(skip)]
     pub force_coefficients: ForceCoefficients,
@@ -309,9 +319,9 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     });
 
     // Each snapshot is measured as soon as its phase ends, so that a cancel (or the time budget)
-    // during phase 3 waits only for the final snapshot's metrics, the cheapest (planned forces,
-    // no force solve per frame): climb's phase-1 and phase-2 snapshots take 90 ms each natively
-    // on 2 threads, its final one 10.
+    // during phase 3 waits only for the final snapshot's metrics with the planned forces, the
+    // cheapest (no force solve per frame): climb's phase-1 and phase-2 snapshots take 90 ms each
+    // natively on 2 threads, its final one 10 (39 with the forces resolved).
     let mp = MetricsProblem {
         model,
         scene: input.scene,
@@ -320,6 +330,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         held: &held,
         skip_scene: &skip,
         friction: params.friction,
+        torque_margin: params.full_dof.torque_margin,
     };
     let snap = |traj: &Trajectory, src: ForceSource| {
         let m = measure(&mp, traj, &times, src);
@@ -424,20 +435,20 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     let (final_snap, final_forces) = match &result {
         Some(r) if control.should_stop() => (
             snap(&r.trajectory, ForceSource::Planned(&r.forces)),
-            "planned",
+            FinalForces::Planned,
         ),
         Some(r) => (
             snap(&r.trajectory, ForceSource::Resolved(&r.forces)),
-            "resolved",
+            FinalForces::Resolved,
         ),
-        None => (cf_snap.clone(), "best"),
+        None => (cf_snap.clone(), FinalForces::Best),
     };
     let samples = times
         .iter()
         .map(|&t| final_snap.trajectory.eval(t))
         .collect();
     let t4 = (control.now)();
-    let resolved = final_forces == "resolved";
+    let resolved = final_forces == FinalForces::Resolved;
     let mut diagnostics = diagnose(&schedule, input.durations);
     if diagnostics.is_empty() {
         diagnostics.extend(unbalanced(&final_snap, &times, model.total_mass()));
@@ -901,7 +912,6 @@ fn unbalanced_rest_poses(
     params: &PlanParams,
     final_residual_pct: &[f64],
 ) -> Vec<String> {
-    use crate::planner::static_balance::static_balance;
     let last = poses.len().saturating_sub(1);
     let ends = if last == 0 { vec![0] } else { vec![0, last] };
     ends.into_iter()
