@@ -151,6 +151,14 @@ impl Trajectory {
     /// Evaluates q, q-dot and q-double-dot at time `t` into the given buffers (each nv).
     pub fn eval_into(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
         let (k, s) = self.locate(t);
+        self.eval_in(k, s, q, qd, qdd);
+    }
+
+    /// Evaluates q, q-dot and q-double-dot at normalised time `s` in [0, 1] of interval `k`
+    /// (keyframes k and k+1) into the given buffers (each nv). At s = 1 this is interval k's
+    /// end, whose acceleration differs from interval k+1's start (a cubic Hermite spline's
+    /// second derivative jumps at the keyframes).
+    pub fn eval_in(&self, k: usize, s: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
         let h = self.times[k + 1] - self.times[k];
         let w = HermiteWeights::at(s, h);
         let (p0, v0, p1, v1) = (
@@ -239,6 +247,26 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn the_end_of_an_interval_has_its_own_acceleration() {
+        // At keyframe 1, interval 0's end and interval 1's start share q and q̇ but not q̈;
+        // eval_in(0, 1.0) is the left limit, eval at the keyframe's time the right one.
+        let tr = traj();
+        let (mut q, mut qd, mut qdd) = (vec![0.0; 2], vec![0.0; 2], vec![0.0; 2]);
+        tr.eval_in(0, 1.0, &mut q, &mut qd, &mut qdd);
+        let (left, right) = (tr.eval(0.4 - 1e-9), tr.eval(0.4));
+        for j in 0..2 {
+            assert!((q[j] - right.q[j]).abs() < 1e-12 && (qd[j] - right.qd[j]).abs() < 1e-12);
+            assert!(
+                (qdd[j] - left.qdd[j]).abs() < 1e-6,
+                "{} vs {}",
+                qdd[j],
+                left.qdd[j]
+            );
+        }
+        assert!((0..2).any(|j| (qdd[j] - right.qdd[j]).abs() > 0.1));
     }
 
     #[test]

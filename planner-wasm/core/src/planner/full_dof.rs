@@ -646,10 +646,11 @@ impl<'p, 'a> Objective<'p, 'a> {
         )
     }
 
-    /// Puts the state at time t (normalised s in interval k) into `w.q`, `w.qd`, `w.qdd` and
-    /// the held contacts' forces into `w.contacts`.
-    fn load_sample(&self, x: &[f64], k: usize, t: f64, s: f64, w: &mut Work) {
-        w.traj.eval_into(t, &mut w.q, &mut w.qd, &mut w.qdd);
+    /// Puts the state at normalised time s of interval k into `w.q`, `w.qd`, `w.qdd` and the
+    /// held contacts' forces into `w.contacts`. Evaluated in interval k itself, so that a sample
+    /// at s = 1 has interval k's acceleration, the one its Hermite weights differentiate.
+    fn load_sample(&self, x: &[f64], k: usize, s: f64, w: &mut Work) {
+        w.traj.eval_in(k, s, &mut w.q, &mut w.qd, &mut w.qdd);
         w.contacts.clear();
         for (c, hc) in self.p.held[k].iter().enumerate() {
             let bp = self.p.points[hc.point];
@@ -689,10 +690,8 @@ impl<'p, 'a> Objective<'p, 'a> {
         };
         let col = self.collision_cost();
         let (wf, wm) = self.balance_weights();
-        let t0 = w.traj.times[k];
-        let h = w.traj.times[k + 1] - t0;
         for (s, hw) in &self.samples[k][part] {
-            self.load_sample(x, k, t0 + s * h, *s, w);
+            self.load_sample(x, k, *s, w);
             let r = if want_grad {
                 balance_derivatives(model, &mut w.data, &w.q, &w.qd, &w.qdd, &w.contacts)
             } else {

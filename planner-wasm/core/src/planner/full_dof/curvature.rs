@@ -68,10 +68,8 @@ impl Objective<'_, '_> {
         let col = self.collision_cost();
         let (wf, wm) = self.balance_weights();
         let row_weight = [wf, wf, wf, wm, wm, wm];
-        let t0 = w.traj.times[k];
-        let h = w.traj.times[k + 1] - t0;
         for (s, hw) in &self.samples[k][part] {
-            self.load_sample(x, k, t0 + s * h, *s, w);
+            self.load_sample(x, k, *s, w);
             balance_derivatives(model, &mut w.data, &w.q, &w.qd, &w.qdd, &w.contacts);
             let d = &w.data;
             // Per joint coordinate, what bends the cost along q(t) alone (w.gq): slip,
