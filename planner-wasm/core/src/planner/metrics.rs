@@ -349,22 +349,20 @@ fn measure_frame(
                     .forces
             };
             let mut fs = solve(None, &mut w.forces);
-            // Joints the forces put over their limits are asked back to them, until none is
-            // (or `RESOLVE_LIMIT_PASSES`): a hinge by active sets. data.tau still holds τ0.
-            let passes = if prior.is_some() {
-                RESOLVE_LIMIT_PASSES
-            } else {
-                0
-            };
-            w.rows.reset(1.0 - p.torque_margin);
-            for _ in 0..passes {
-                if !w
-                    .rows
-                    .add_over_limits(model, data, p.points, held, &fc.positions, &fs)
-                {
-                    break;
+            // Resolved forces: joints they put over their limits are asked back to them, until
+            // none is (or `RESOLVE_LIMIT_PASSES`): a hinge by active sets. data.tau still
+            // holds τ0.
+            if prior.is_some() {
+                w.rows.reset(1.0 - p.torque_margin);
+                for _ in 0..RESOLVE_LIMIT_PASSES {
+                    if !w
+                        .rows
+                        .add_over_limits(model, data, p.points, held, &fc.positions, &fs)
+                    {
+                        break;
+                    }
+                    fs = solve(Some(w.rows.as_rows()), &mut w.forces);
                 }
-                fs = solve(Some(w.rows.as_rows()), &mut w.forces);
             }
             fs
         }
@@ -456,7 +454,7 @@ fn summarize(model: &Model, m: &FrameMetrics) -> SummaryMetrics {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::algorithm::joint_torques;
+    use crate::algorithm::rnea;
     use crate::character::rocketbox::{build_rocketbox, RocketboxOptions};
     use crate::model::Limb;
 
@@ -487,9 +485,10 @@ mod tests {
     #[test]
     fn resolved_forces_bring_a_joint_the_planned_ones_overload_back_within_its_limit() {
         // Standing still. The planned forces balance, but lean the left sole's load onto its
-        // toes (the right sole making up for it), which loads a left ankle joint. With that joint's limit set between what the planned forces and the best
-        // balanced ones ask of it, the resolve keeps the frame balanced and brings the joint
-        // back inside its limit; the planned forces stay over it.
+        // toes (the right sole making up for it), which loads a left ankle joint. With that
+        // joint's limit set between what the planned forces and the best balanced ones ask of
+        // it, the resolve keeps the frame balanced and brings the joint back inside its limit;
+        // the planned forces stay over it.
         let (mut model, points, toe, left, traj) = standing();
         let mut data = Data::new(&model);
         let s = traj.eval(0.5);
@@ -528,8 +527,8 @@ mod tests {
             .forces
         };
         let best = solve(None);
-        // The planned forces: balanced too, with 240 N more on the left toes than on the left
-        // heels than the best ones put there (the right sole makes up for it).
+        // The planned forces: balanced too, their left toes' load minus left heels' load 240 N
+        // above the best ones' (the right sole makes up for it).
         let lean: Vec<DVec3> = (0..pts.len())
             .map(|i| match (left[i], toe[i]) {
                 (true, true) => DVec3::Z,
@@ -554,9 +553,7 @@ mod tests {
                     force: *f,
                 })
                 .collect();
-            let mut out = vec![0.0; model.nv()];
-            joint_torques(&model, data, &s.q, &s.qd, &s.qdd, &contacts, &mut out);
-            data.tau.clone()
+            rnea(&model, data, &s.q, &s.qd, &s.qdd, &contacts).to_vec()
         };
         let (tp, tb) = (torques(&planned, &mut data), torques(&best, &mut data));
         let ankle = points[left.iter().position(|&l| l).unwrap()].joint;
