@@ -122,7 +122,13 @@ pub struct FullDofSettings {
     pub range_margin: f64,
     /// Torque scale (N·m) of joints without a finite effort limit.
     pub default_torque_scale: f64,
-    /// Slip weight (1/m²).
+    /// Slip weight (1/m²). Climb and crawl (`public/scenarios/climb.json`, `crawl.json`) set
+    /// 6e5: at the default 1e5 their held hands and feet slid up to 26.5 mm (climb, 117 frames
+    /// over 2 mm) and 16.3 mm (crawl, 90 frames); at 6e5, 16.5 mm / 36 and 8.1 mm / 17, for a
+    /// worst force residual of 0.67 % of body weight instead of 0.47 (crawl: 1.82 instead of
+    /// 1.05) and twice the joint-frames over a torque limit (climb 343 instead of 162, crawl 233
+    /// instead of 121). At 1e6 crawl's residual passes 2 %; at 3e5 its quality stalled at
+    /// iteration 52 (crawl now sets `stall_window` 0, as climb does).
     pub slip_weight: f64,
     /// Collision weight (1/m²). The RB-PRM scenarios whose key poses come from a kinematic
     /// planner with shins and thighs inside the holds (`public/scenarios/climb.json`,
