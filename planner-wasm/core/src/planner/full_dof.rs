@@ -18,7 +18,8 @@
 //!   torque limit τ̄_j) plus `w_lim Σ_j max(0, |τ_j| − τ̄_j)² / τ̄_j²` (torque limits);
 //! - joint ranges `w_pos Σ_j (excess of q_j over [lower_j, upper_j])²` (the box constraints hold
 //!   only the keyframes; this term holds the samples between them);
-//! - contact slip `w_slip Σ_p ‖x_p(q) − x̂_p‖²` for held points at their surface targets;
+//! - contact slip `w_slip Σ_p ‖x_p(q) − x̂_p‖²` for held points at their surface targets, and
+//!   their stillness `w_still Σ_p ‖ẋ_p(q, q̇)‖²`;
 //! - collision `w_col C_col(q)` (Eq. 2, with margin), and smoothness `w_acc ‖q̈‖²`;
 //!
 //! plus `w_dev Σ_i ‖q_i − q_i^ref‖² / l` towards the phase-2 keyframes (key poses weighted
@@ -123,13 +124,24 @@ pub struct FullDofSettings {
     /// Torque scale (N·m) of joints without a finite effort limit.
     pub default_torque_scale: f64,
     /// Slip weight (1/m²). Climb and crawl (`public/scenarios/climb.json`, `crawl.json`) set
-    /// 6e5: at the default 1e5 their held hands and feet slid up to 26.5 mm (climb, 117 frames
-    /// over 2 mm) and 16.3 mm (crawl, 90 frames); at 6e5, 16.5 mm / 36 and 8.1 mm / 17, for a
-    /// worst force residual of 0.67 % of body weight instead of 0.47 (crawl: 1.82 instead of
-    /// 1.05) and twice the joint-frames over a torque limit (climb 343 instead of 162, crawl 233
-    /// instead of 121). At 1e6 crawl's residual passes 2 %; at 3e5 its quality stalled at
-    /// iteration 52 (crawl now sets `stall_window` 0, as climb does).
+    /// 6e5 (and `hold_velocity_weight`): at the default 1e5, without the velocity term, their
+    /// held hands and feet slid up to 26.5 mm (climb, 117 frames over 2 mm) and 16.3 mm (crawl,
+    /// 90 frames); at 6e5, 16.5 mm / 36 and 8.1 mm / 17, for a worst force residual of 0.67 % of
+    /// body weight instead of 0.47 (crawl: 1.82 instead of 1.05) and twice the joint-frames over a
+    /// torque limit (climb 343 instead of 162, crawl 233 instead of 121). At 1e6 crawl's residual
+    /// passes 2 %; at 3e5 its quality stalled at iteration 52 (crawl now sets `stall_window` 0,
+    /// as climb does).
     pub slip_weight: f64,
+    /// Weight (s²/m²) of the squared velocity of held points: a held hand or foot is still, so
+    /// where a limb takes or leaves a hold at a key pose it does so at rest instead of sweeping
+    /// through its target (the slip term sees positions at the samples only). Default 0; climb
+    /// and crawl set 1500 (about `slip_weight` × (50 ms)²): their slip fell from 16.5 mm with 36
+    /// frames over 2 mm (climb) and 8.1 mm with 17 frames (crawl) to 19.4 mm with 25 and 4.3 mm
+    /// with 2, at a worst residual of 0.78 % (climb, 0.67 before) and 1.85 % (crawl, 1.82). The
+    /// worst left are where contacts change (climb's key pose 17 trades three contacts for two
+    /// at once; crawl's frames are its right hand's regrasp). On iron-beam (a captured walk) it
+    /// made phase 3 stall at 109 iterations with a joint over its range, so it is not a default.
+    pub hold_velocity_weight: f64,
     /// Collision weight (1/m²). The RB-PRM scenarios whose key poses come from a kinematic
     /// planner with shins and thighs inside the holds (`public/scenarios/climb.json`,
     /// `crawl.json`) set 1e6: at the default 1e4 phase 3 traded penetration for balance, and
@@ -210,6 +222,7 @@ impl Default for FullDofSettings {
             range_margin: 0.002,
             default_torque_scale: 200.0,
             slip_weight: 1e5,
+            hold_velocity_weight: 0.0,
             collision_weight: 1e4,
             margin: 0.005,
             acceleration_weight: 1e-4,
@@ -801,6 +814,32 @@ impl<'p, 'a> Objective<'p, 'a> {
                     );
                 }
             }
+            // Held points stay still: ‖v_p‖², v_p = V_b(p) the velocity of body b at p. With S_k
+            // the ancestors' motion subspaces, ∂v_p/∂q̇_k = S_k(p) and ∂v_p/∂q_k =
+            // [S_k × (V_b − V_k)](p) + ω_b × S_k(p) (the subspaces beyond k turn with q_k, and p
+            // moves with it).
+            let mut still = 0.0;
+            if st.hold_velocity_weight > 0.0 {
+                for hc in held {
+                    let bp = p.points[hc.point];
+                    let pw = w.data.omi[bp.joint].transform_point3(bp.local);
+                    let vb = w.data.v[bp.joint];
+                    let vp = vb.point_velocity(pw);
+                    still += vp.length_squared();
+                    if want_grad {
+                        let scale = 2.0 * st.hold_velocity_weight * inv_n;
+                        let mut j = Some(bp.joint);
+                        while let Some(c) = j {
+                            let sc = w.data.s[c];
+                            let sp = sc.point_velocity(pw);
+                            let turn = sc.cross(&(vb - w.data.v[c])).point_velocity(pw);
+                            w.gqd[c] += scale * vp.dot(sp);
+                            w.gq[c] += scale * vp.dot(turn + vb.angular.cross(sp));
+                            j = model.joints[c].parent;
+                        }
+                    }
+                }
+            }
             // Collisions (data.omi holds this sample's placements).
             let rc = col.evaluate(
                 &w.data,
@@ -839,7 +878,7 @@ impl<'p, 'a> Objective<'p, 'a> {
                 * (st.torque_weight * torque
                     + st.torque_limit_weight * over
                     + st.position_limit_weight * beyond);
-            out.stats.slip += inv_n * st.slip_weight * slip;
+            out.stats.slip += inv_n * (st.slip_weight * slip + st.hold_velocity_weight * still);
             out.stats.collision += inv_n * st.collision_weight * rc.cost;
             out.stats.smoothness += inv_n * st.acceleration_weight * acc;
             out.cost += inv_n
@@ -848,6 +887,7 @@ impl<'p, 'a> Objective<'p, 'a> {
                     + st.torque_limit_weight * over
                     + st.position_limit_weight * beyond
                     + st.slip_weight * slip
+                    + st.hold_velocity_weight * still
                     + st.collision_weight * rc.cost
                     + st.acceleration_weight * acc);
         }
@@ -1540,6 +1580,54 @@ mod standing {
         );
         assert!(
             worst.0 < 1e-3,
+            "variable {}: analytic {} vs numerical {} (scale {scale})",
+            worst.1,
+            ga[worst.1],
+            gn[worst.1]
+        );
+    }
+
+    /// The held points' velocity term, alone, on a trajectory whose every joint moves (random
+    /// keyframe positions and velocities), so that both parts of ∂v_p/∂q (subspaces turning,
+    /// the point moving) are exercised.
+    #[test]
+    fn the_held_point_velocity_term_has_the_gradient_of_its_cost() {
+        let mut s = setup_sway(DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.05, 0.02, -0.01));
+        let mut rng = crate::rng::SplitMix64::new(7);
+        let mut noise = vec![0.0; s.initial.q.len()];
+        rng.fill(&mut noise, 0.1);
+        s.initial
+            .q
+            .iter_mut()
+            .zip(&noise)
+            .for_each(|(q, n)| *q += n);
+        rng.fill(&mut s.initial.qd, 0.5);
+        let only = FullDofSettings {
+            balance_weight: 0.0,
+            torque_weight: 0.0,
+            torque_limit_weight: 0.0,
+            position_limit_weight: 0.0,
+            slip_weight: 0.0,
+            hold_velocity_weight: 1.0,
+            collision_weight: 0.0,
+            acceleration_weight: 0.0,
+            deviation_weight: 0.0,
+            key_pose_weight: 0.0,
+            free_end_velocities: true,
+            ..FullDofSettings::default()
+        };
+        let (ga, gn) = objective_gradient_check(&problem(&s), &s.initial, &only);
+        let scale = gn.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(scale > 1e-2, "the held points move: {scale}");
+        let mut worst = (0.0, 0);
+        for (i, (a, n)) in ga.iter().zip(&gn).enumerate() {
+            let e = (a - n).abs() / (1e-4 * scale + n.abs());
+            if e > worst.0 {
+                worst = (e, i);
+            }
+        }
+        assert!(
+            worst.0 < 1e-4,
             "variable {}: analytic {} vs numerical {} (scale {scale})",
             worst.1,
             ga[worst.1],

@@ -15,7 +15,9 @@
 //! (the torques' dependence on the motion is left out: it needs the whole ∂τ/∂q, and the
 //! torque terms are small beside balance and contacts); slip of the held points; every
 //! collision term within the margin; joints beyond their ranges; accelerations; the pull
-//! towards the reference keyframes.
+//! towards the reference keyframes. The held points' velocity term is left out: with its
+//! diagonal in, crawl (`hold_velocity_weight` 1500) ended at 1.97 % of body weight and 345
+//! joint-frames over a torque limit instead of 1.85 % and 252.
 
 use super::{Blocks, Objective, Work};
 use crate::algorithm::balance_derivatives;
