@@ -85,6 +85,8 @@ test('Plan walk runs to the end: 64 frames, three snapshots, metrics, progress p
   await expect(page.locator('#metrics td[data-metric="rmsTorque"]')).toHaveText(`${m.rms_torque_nm.toFixed(1)} N·m`);
   await expect(page.locator('#metrics td[data-metric="rmsResidual"]')).toHaveText(`${m.rms_force_residual_pct_weight.toFixed(2)} % BW`);
   await expect(page.locator('#metrics td[data-metric="cones"]')).toHaveText(String(m.friction_cone_violations));
+  expect(m.max_contact_limb_penetration_m).toBeDefined();
+  await expect(page.locator('#metrics td[data-metric="contactLimbs"]')).toHaveText(`${(m.max_contact_limb_penetration_m! * 1000).toFixed(1)} mm`);
   await expect(page.locator('#metrics td[data-metric="planTime"]')).toHaveText(`${(plan.report.timings_ms.total / 1000).toFixed(2)} s`);
 
   // progress: messages came, every phase bar ended full

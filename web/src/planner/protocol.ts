@@ -187,6 +187,8 @@ export interface LoadedScenario {
 /** Summary figures of the final plan: the `metrics` object of result.json (SI units). */
 export interface PlanMetrics {
   max_penetration_m: number;
+  /** Deepest penetration of a hand or foot capsule in contact (left out of max_penetration_m); absent in older results. */
+  max_contact_limb_penetration_m?: number;
   max_self_penetration_m: number;
   max_force_residual_pct_weight: number;
   rms_force_residual_pct_weight: number;

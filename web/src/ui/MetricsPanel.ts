@@ -21,6 +21,11 @@ const REPORT_ROWS: { key: string; label: string; title: string; value: (r: PlanR
   { key: 'planTime', label: 'Planning time', title: 'Wall time of the plan in the planner (result.json timings_ms.total)', value: (r) => `${(r.timings_ms.total / 1000).toFixed(2)} s` },
   { key: 'rmsResidual', label: 'RMS residual', title: 'Root mean square force balance residual over frames, % of body weight (planner summary)', value: (r) => `${r.metrics.rms_force_residual_pct_weight.toFixed(2)} % BW` },
   { key: 'slip', label: 'Max contact slip', title: 'Largest distance of a held contact point from its target (planner summary)', value: (r) => `${(r.metrics.max_contact_slip_m * 1000).toFixed(1)} mm` },
+  {
+    key: 'contactLimbs', label: 'Contact-limb penetration',
+    title: 'Deepest penetration into the scene of a hand or foot that holds, takes or leaves a contact; such limbs are left out of Max penetration, since a gripping hand wraps its hold (planner summary)',
+    value: (r) => r.metrics.max_contact_limb_penetration_m === undefined ? '—' : `${(r.metrics.max_contact_limb_penetration_m * 1000).toFixed(1)} mm`,
+  },
   { key: 'cones', label: 'Friction cone violations', title: 'Contact forces outside their friction cone (planner summary)', value: (r) => String(r.metrics.friction_cone_violations) },
   {
     key: 'limits', label: 'Limit violations',

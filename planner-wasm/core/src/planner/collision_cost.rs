@@ -111,6 +111,28 @@ impl CollisionCost<'_> {
         });
     }
 
+    /// Deepest penetration (m, ≥ 0) into the scene of the capsules `skip_scene` leaves out of the
+    /// cost (those of limbs holding, taking or leaving a contact), at the configuration whose
+    /// forward kinematics is in `data`: what `evaluate` does not see.
+    pub fn skipped_scene_penetration(
+        &self,
+        data: &Data,
+        skip_scene: &[bool],
+        ws: &mut CollisionWorkspace,
+    ) -> f64 {
+        let mut deepest = 0.0f64;
+        for (c, _) in self
+            .model
+            .capsules
+            .iter()
+            .zip(skip_scene)
+            .filter(|(_, &skip)| skip)
+        {
+            deepest = deepest.max(ws.query.depth(self.scene, &WorldCapsule::of_body(c, data)));
+        }
+        deepest
+    }
+
     /// Calls `f` with every term inside the margin: scene pieces first, then capsule pairs.
     fn for_each_term(
         &self,

@@ -30,8 +30,12 @@ pub const CONE_TOLERANCE: f64 = 1e-6;
 /// Per-frame metrics, each a vector with one entry per output frame.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct FrameMetrics {
-    /// Deepest penetration of a body capsule into the scene (m).
+    /// Deepest penetration of a body capsule into the scene (m), the capsules of the hands and
+    /// feet that hold, take or leave a contact in the frame's keyframe interval left out (a
+    /// gripping hand wraps its hold; `contact_limb_penetration_m` has them).
     pub penetration_m: Vec<f64>,
+    /// Deepest penetration into the scene of those hand and foot capsules (m).
+    pub contact_limb_penetration_m: Vec<f64>,
     /// Deepest penetration between two body capsules (m).
     pub self_penetration_m: Vec<f64>,
     /// |Σ f + m g − m c̈| as % of body weight.
@@ -58,6 +62,8 @@ pub struct FrameMetrics {
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct SummaryMetrics {
     pub max_penetration_m: f64,
+    /// The worst of `FrameMetrics::contact_limb_penetration_m` (m).
+    pub max_contact_limb_penetration_m: f64,
     pub max_self_penetration_m: f64,
     pub max_force_residual_pct_weight: f64,
     pub rms_force_residual_pct_weight: f64,
@@ -127,6 +133,7 @@ pub struct MetricsProblem<'a> {
 /// One frame's entries of [`FrameMetrics`].
 struct FrameRow {
     penetration: f64,
+    contact_limb_penetration: f64,
     self_penetration: f64,
     force_residual_pct: f64,
     moment_residual: f64,
@@ -265,6 +272,8 @@ pub fn measure(
     for (r, fc, poses) in rows {
         placed.push(poses);
         m.penetration_m.push(r.penetration);
+        m.contact_limb_penetration_m
+            .push(r.contact_limb_penetration);
         m.self_penetration_m.push(r.self_penetration);
         m.force_residual_pct_weight.push(r.force_residual_pct);
         m.moment_residual_nm.push(r.moment_residual);
@@ -415,6 +424,7 @@ fn measure_frame(
     let rc = col.evaluate(data, &p.skip_scene[k], &mut w.col, None);
     let row = FrameRow {
         penetration: rc.scene_penetration,
+        contact_limb_penetration: col.skipped_scene_penetration(data, &p.skip_scene[k], &mut w.col),
         self_penetration: rc.self_penetration,
         force_residual_pct: 100.0 * r.linear.length() / weight,
         moment_residual: r.angular.length(),
@@ -436,6 +446,7 @@ fn summarize(model: &Model, m: &FrameMetrics) -> SummaryMetrics {
     let per_joint: Vec<f64> = m.torque_cost.iter().map(|c| (c / nact).sqrt()).collect();
     SummaryMetrics {
         max_penetration_m: max(&m.penetration_m),
+        max_contact_limb_penetration_m: max(&m.contact_limb_penetration_m),
         max_self_penetration_m: max(&m.self_penetration_m),
         max_force_residual_pct_weight: max(&m.force_residual_pct_weight),
         rms_force_residual_pct_weight: rms(&m.force_residual_pct_weight),
@@ -480,6 +491,64 @@ mod tests {
         let traj =
             Trajectory::new(nv, vec![0.0, 1.0], vec![0.0; 2 * nv], vec![0.0; 2 * nv]).unwrap();
         (model, points, toe, left, traj)
+    }
+
+    /// Standing with the ground 2 cm above the lowest foot capsule: the feet sink 2 cm. Skipped
+    /// (feet in contact), that shows in `contact_limb_penetration_m` and not in `penetration_m`;
+    /// not skipped, the other way round.
+    #[test]
+    fn feet_in_contact_report_their_penetration_apart() {
+        let (model, points, _, _, traj) = standing();
+        let mut data = Data::new(&model);
+        forward_kinematics(&model, &mut data, &traj.eval(0.5).q);
+        let feet: Vec<bool> = model
+            .capsules
+            .iter()
+            .map(|c| {
+                model.end_effectors.iter().any(|e| {
+                    matches!(e.limb, Limb::LeftFoot | Limb::RightFoot)
+                        && model.frames[e.frame].joint == c.joint
+                })
+            })
+            .collect();
+        assert_eq!(feet.iter().filter(|&&f| f).count(), 2);
+        let lowest = model
+            .capsules
+            .iter()
+            .zip(&feet)
+            .filter(|(_, &f)| f)
+            .map(|(c, _)| {
+                let w = crate::collision::WorldCapsule::of_body(c, &data);
+                w.a.z.min(w.b.z) - w.radius
+            })
+            .fold(f64::INFINITY, f64::min);
+        let scene = Scene::ground_plane(lowest + 0.02).unwrap();
+        let pairs = SelfCollisionPairs::new(&model);
+        let at = |skip: Vec<bool>| {
+            let problem = MetricsProblem {
+                model: &model,
+                scene: &scene,
+                pairs: &pairs,
+                points: &points,
+                held: &[vec![]],
+                skip_scene: &[skip],
+                friction: 0.8,
+                torque_margin: 0.04,
+            };
+            measure(&problem, &traj, &[0.5], ForceSource::BestPerFrame).per_frame
+        };
+        let skipped = at(feet.clone());
+        assert!(skipped.penetration_m[0] < 1e-9, "{skipped:?}");
+        assert!(
+            (skipped.contact_limb_penetration_m[0] - 0.02).abs() < 1e-6,
+            "{skipped:?}"
+        );
+        let counted = at(vec![false; feet.len()]);
+        assert!(
+            (counted.penetration_m[0] - 0.02).abs() < 1e-6,
+            "{counted:?}"
+        );
+        assert_eq!(counted.contact_limb_penetration_m[0], 0.0);
     }
 
     #[test]
