@@ -120,17 +120,13 @@ impl CollisionCost<'_> {
         skip_scene: &[bool],
         ws: &mut CollisionWorkspace,
     ) -> f64 {
-        let mut deepest = 0.0f64;
-        for (c, _) in self
-            .model
+        self.model
             .capsules
             .iter()
             .zip(skip_scene)
             .filter(|(_, &skip)| skip)
-        {
-            deepest = deepest.max(ws.query.depth(self.scene, &WorldCapsule::of_body(c, data)));
-        }
-        deepest
+            .map(|(c, _)| ws.query.depth(self.scene, &WorldCapsule::of_body(c, data)))
+            .fold(0.0, f64::max)
     }
 
     /// Calls `f` with every term inside the margin: scene pieces first, then capsule pairs.

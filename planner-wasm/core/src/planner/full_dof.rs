@@ -1565,26 +1565,34 @@ mod standing {
             ..FullDofSettings::default()
         };
         let (ga, gn) = objective_gradient_check(&problem(&s), &s.initial, &settings);
+        let (scale, worst) = assert_gradient_matches(&ga, &gn, 1e-3, 1e-3);
+        eprintln!(
+            "worst relative gradient error {worst:.2e} of {} variables (scale {scale:.3e})",
+            ga.len()
+        );
+    }
+
+    /// Asserts that every entry of the analytic gradient `ga` is within `tol` of the numerical
+    /// `gn`, relative to the entry's size plus `floor` × the largest; returns that largest and
+    /// the worst relative error.
+    #[track_caller]
+    fn assert_gradient_matches(ga: &[f64], gn: &[f64], floor: f64, tol: f64) -> (f64, f64) {
         let scale = gn.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut worst = (0.0, 0);
-        for (i, (a, n)) in ga.iter().zip(&gn).enumerate() {
-            let e = (a - n).abs() / (1e-3 * scale + n.abs());
+        for (i, (a, n)) in ga.iter().zip(gn).enumerate() {
+            let e = (a - n).abs() / (floor * scale + n.abs());
             if e > worst.0 {
                 worst = (e, i);
             }
         }
-        eprintln!(
-            "worst relative gradient error {:.2e} of {} variables (scale {scale:.3e})",
-            worst.0,
-            ga.len()
-        );
         assert!(
-            worst.0 < 1e-3,
+            worst.0 < tol,
             "variable {}: analytic {} vs numerical {} (scale {scale})",
             worst.1,
             ga[worst.1],
             gn[worst.1]
         );
+        (scale, worst.0)
     }
 
     /// The held points' velocity term, alone, on a trajectory whose every joint moves (random
@@ -1596,11 +1604,9 @@ mod standing {
         let mut rng = crate::rng::SplitMix64::new(7);
         let mut noise = vec![0.0; s.initial.q.len()];
         rng.fill(&mut noise, 0.1);
-        s.initial
-            .q
-            .iter_mut()
-            .zip(&noise)
-            .for_each(|(q, n)| *q += n);
+        for (q, n) in s.initial.q.iter_mut().zip(&noise) {
+            *q += n;
+        }
         rng.fill(&mut s.initial.qd, 0.5);
         let only = FullDofSettings {
             balance_weight: 0.0,
@@ -1617,22 +1623,8 @@ mod standing {
             ..FullDofSettings::default()
         };
         let (ga, gn) = objective_gradient_check(&problem(&s), &s.initial, &only);
-        let scale = gn.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let (scale, _) = assert_gradient_matches(&ga, &gn, 1e-4, 1e-4);
         assert!(scale > 1e-2, "the held points move: {scale}");
-        let mut worst = (0.0, 0);
-        for (i, (a, n)) in ga.iter().zip(&gn).enumerate() {
-            let e = (a - n).abs() / (1e-4 * scale + n.abs());
-            if e > worst.0 {
-                worst = (e, i);
-            }
-        }
-        assert!(
-            worst.0 < 1e-4,
-            "variable {}: analytic {} vs numerical {} (scale {scale})",
-            worst.1,
-            ga[worst.1],
-            gn[worst.1]
-        );
     }
 
     #[test]
