@@ -295,7 +295,8 @@ pub struct FullDofStats {
     pub max_slip: f64,
     /// Deepest penetration, scene or self (m).
     pub max_penetration: f64,
-    /// Mean balance, torque, slip, collision, smoothness cost terms.
+    /// Mean balance, torque, slip, collision, smoothness cost terms (slip holds the held points'
+    /// velocity term too, torque the joint-range term).
     pub balance: f64,
     pub torque: f64,
     pub slip: f64,
