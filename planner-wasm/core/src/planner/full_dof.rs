@@ -815,29 +815,17 @@ impl<'p, 'a> Objective<'p, 'a> {
                     );
                 }
             }
-            // Held points stay still: ‖v_p‖², v_p = V_b(p) the velocity of body b at p. With S_k
-            // the ancestors' motion subspaces, ∂v_p/∂q̇_k = S_k(p) and ∂v_p/∂q_k =
-            // [S_k × (V_b − V_k)](p) + ω_b × S_k(p) (the subspaces beyond k turn with q_k, and p
-            // moves with it).
+            // Held points stay still: ‖v_p‖², its gradient by `add_point_velocity_gradient`.
             let mut still = 0.0;
             if st.hold_velocity_weight > 0.0 {
                 for hc in held {
                     let bp = p.points[hc.point];
                     let pw = w.data.omi[bp.joint].transform_point3(bp.local);
-                    let vb = w.data.v[bp.joint];
-                    let vp = vb.point_velocity(pw);
+                    let vp = w.data.v[bp.joint].point_velocity(pw);
                     still += vp.length_squared();
                     if want_grad {
                         let scale = 2.0 * st.hold_velocity_weight * inv_n;
-                        let mut j = Some(bp.joint);
-                        while let Some(c) = j {
-                            let sc = w.data.s[c];
-                            let sp = sc.point_velocity(pw);
-                            let turn = sc.cross(&(vb - w.data.v[c])).point_velocity(pw);
-                            w.gqd[c] += scale * vp.dot(sp);
-                            w.gq[c] += scale * vp.dot(turn + vb.angular.cross(sp));
-                            j = model.joints[c].parent;
-                        }
+                        add_point_velocity_gradient(model, w, bp.joint, pw, vp, scale);
                     }
                 }
             }
@@ -1186,6 +1174,31 @@ impl<'p, 'a> Objective<'p, 'a> {
 pub const MAX_SAMPLES_PER_INTERVAL: usize = 64;
 
 /// Keeps at most `max` of the sorted samples `v`, evenly spread, the first and last included.
+/// Adds `scale · v_p · ∂v_p/∂(q, q̇)` to `w.gq` and `w.gqd` for the velocity `v_p` of the world
+/// point `p` moving with the body of `joint` (`w.data` holds the sample's kinematics and body
+/// velocities). With S_k the motion subspaces on the path to the root and V the body velocities,
+/// ∂v_p/∂q̇_k = S_k(p) and ∂v_p/∂q_k = [S_k × (V_b − V_k)](p) + ω_b × S_k(p): the subspaces
+/// beyond k turn with q_k, and p moves with it.
+fn add_point_velocity_gradient(
+    model: &Model,
+    w: &mut Work,
+    joint: usize,
+    p: DVec3,
+    vp: DVec3,
+    scale: f64,
+) {
+    let vb = w.data.v[joint];
+    let mut k = Some(joint);
+    while let Some(c) = k {
+        let sc = w.data.s[c];
+        let sp = sc.point_velocity(p);
+        let turn = sc.cross(&(vb - w.data.v[c])).point_velocity(p);
+        w.gqd[c] += scale * vp.dot(sp);
+        w.gq[c] += scale * vp.dot(turn + vb.angular.cross(sp));
+        k = model.joints[c].parent;
+    }
+}
+
 fn thin_samples<T: Copy>(v: &mut Vec<T>, max: usize) {
     if v.len() <= max || max < 2 {
         return;
