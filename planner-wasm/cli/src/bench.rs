@@ -244,9 +244,9 @@ fn s(v: &Value) -> String {
 fn print_runs(records: &[Value]) {
     println!("Runs (ms per phase: the paper's Fig. 5; Table 1 s/frame from the paper)");
     println!(
-        "{:<9} {:<5} {:>3} {:>5} {:>3} {:>9} {:>8} {:>8} {:>9} {:>9} {:>8} {:>5} {:>8} {:<13} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>8}",
+        "{:<9} {:<5} {:>3} {:>5} {:>3} {:>9} {:>8} {:>8} {:>9} {:>9} {:>8} {:>5} {:>8} {:<13} {:>8} {:>8} {:>8} {:>8} {:>8} {:>6} {:>6} {:>7} {:>7} {:>8}",
         "scenario", "solv", "thr", "frm", "dof", "ms/frame", "plan s", "p1 ms", "p2 ms", "p3 ms",
-        "metr ms", "p3 it", "ms/it", "p3 stop", "pen mm", "limb mm", "slip mm", "res %w", "mom Nm", "nat deg", "com cm", "x Tab.1"
+        "metr ms", "p3 it", "ms/it", "p3 stop", "pen mm", "limb mm", "slip mm", "res %w", "mom Nm", "τ/lim", "τ over", "nat deg", "com cm", "x Tab.1"
     );
     for r in records {
         let m = &r["metrics"];
@@ -257,7 +257,7 @@ fn print_runs(records: &[Value]) {
                 .map_or("-".to_string(), |x| format!("{x:.digits$}"))
         };
         println!(
-            "{:<9} {:<5} {:>3} {:>5} {:>3} {:>9.2} {:>8.2} {:>8.1} {:>9.1} {:>9.1} {:>8.1} {:>5} {:>8} {:<13} {:>8.2} {:>8.2} {:>8.2} {:>8.3} {:>8.2} {:>7} {:>7} {:>8}",
+            "{:<9} {:<5} {:>3} {:>5} {:>3} {:>9.2} {:>8.2} {:>8.1} {:>9.1} {:>9.1} {:>8.1} {:>5} {:>8} {:<13} {:>8.2} {:>8.2} {:>8.2} {:>8.3} {:>8.2} {:>6.2} {:>6} {:>7} {:>7} {:>8}",
             s(&r["scenario"]),
             s(&r["solver"]),
             s(&r["threads"]),
@@ -277,6 +277,8 @@ fn print_runs(records: &[Value]) {
             f(&m["max_contact_slip_m"]) * 1e3,
             f(&m["max_force_residual_pct_weight"]),
             f(&m["max_moment_residual_Nm"]),
+            f(&m["max_torque_ratio"]),
+            s(&m["torque_limit_violations"]),
             opt(&nat["rms_joint_error_deg"], 2),
             opt(&nat["rms_com_error_cm"], 2),
             opt(&r["paper_table1"]["speedup"], 1),

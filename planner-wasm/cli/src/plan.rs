@@ -200,7 +200,8 @@ pub fn print_summary(sc: &LoadedScenario, run: &planning::Run, result: &serde_js
         "metric", "phase 1", "phase 2", "final"
     );
     if let Some(keys) = result["metrics"].as_object() {
-        for k in keys.keys() {
+        // Scalars only: the per-joint torque list is printed below the table.
+        for k in keys.keys().filter(|k| !result["metrics"][*k].is_array()) {
             println!(
                 "{k:<32} {:>14} {:>14} {:>14}",
                 num(&snaps[0][k]),
@@ -218,6 +219,32 @@ pub fn print_summary(sc: &LoadedScenario, run: &planning::Run, result: &serde_js
             "{:<32} {:>14.3} {:>14} {:>14.3}",
             "rms_com_error_cm (vs mocap)", i.rms_com_error_cm, "", f.rms_com_error_cm
         );
+    }
+    if let Some(over) = result["metrics"]["torque_limit_by_joint"].as_array() {
+        if !over.is_empty() {
+            let shown: Vec<String> = over
+                .iter()
+                .take(5)
+                .map(|o| {
+                    format!(
+                        "{} {} frames (up to {:.2} × its limit)",
+                        o["joint"].as_str().unwrap_or("?"),
+                        o["frames"],
+                        o["max_ratio"].as_f64().unwrap_or(f64::NAN)
+                    )
+                })
+                .collect();
+            let more = over.len().saturating_sub(5);
+            println!(
+                "\nover their torque limit (final): {}{}",
+                shown.join(", "),
+                if more > 0 {
+                    format!(", and {more} joints more")
+                } else {
+                    String::new()
+                }
+            );
+        }
     }
     let t = &out.timings;
     println!(

@@ -109,6 +109,13 @@ pub struct FullDofSettings {
     /// Lever arm ℓ (m) that turns moment residuals into force-like residuals.
     pub moment_lever: f64,
     pub torque_weight: f64,
+    /// Weight of the squared excess of a joint torque over `1 − torque_margin` of its effort
+    /// limit, per squared limit (dimensionless). Climb and crawl set 5000
+    /// (`public/scenarios/climb.json`, `crawl.json`): at the default 100 their joint-frames over
+    /// a limit were 361 and 252 (climb's right elbow up to 2.44 × its 75 N·m), at 5000 they are
+    /// 50 and 27, crawl's worst force residual falls from 1.85 to 0.69 % of body weight (climb's
+    /// goes from 0.78 to 0.93 %, its slip from 19.4 to 20.4 mm). On iron-beam 1e4 let the slip
+    /// grow to 6 mm and the self-penetration to 40 mm, so it is not a default.
     pub torque_limit_weight: f64,
     /// Weight (1/rad² or 1/m²) of the squared excess of a joint position over its range at a
     /// sample (between keyframes, where the box constraints do not reach).

@@ -54,6 +54,9 @@ pub struct FrameMetrics {
     pub joint_limit_excess: Vec<f64>,
     /// Actuated joints over their torque limit.
     pub torque_limit_violations: Vec<usize>,
+    /// The largest |τ_j| / effort_j over the actuated joints with a finite effort limit (1: a
+    /// joint at its limit; 0 when no joint has one).
+    pub torque_ratio: Vec<f64>,
     /// Σ τ² over actuated joints (N²·m²).
     pub torque_cost: Vec<f64>,
 }
@@ -79,8 +82,24 @@ pub struct SummaryMetrics {
     /// The largest joint-limit excess of any frame (rad or m): how much the violations count.
     pub max_joint_limit_excess: f64,
     pub torque_limit_violations: usize,
+    /// The worst of `FrameMetrics::torque_ratio`.
+    pub max_torque_ratio: f64,
+    /// The joints over their torque limit in some frame, the most frames first (ties by name):
+    /// where the `torque_limit_violations` are.
+    pub torque_limit_by_joint: Vec<JointTorqueExcess>,
     /// RMS over frames of sqrt(mean τ² over actuated joints) (N·m).
     pub rms_torque_nm: f64,
+}
+
+/// One joint's frames over its torque limit.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct JointTorqueExcess {
+    /// The joint's name (as in model.urdf).
+    pub joint: String,
+    /// Frames in which |τ| exceeds its effort limit.
+    pub frames: usize,
+    /// The largest |τ| / effort over all frames (above 1).
+    pub max_ratio: f64,
 }
 
 /// One frame's contact points and forces.
@@ -143,6 +162,9 @@ struct FrameRow {
     limit_violations: usize,
     limit_excess: f64,
     torque_violations: usize,
+    /// (joint, |τ| / effort) of each joint over its limit.
+    torque_over: Vec<(usize, f64)>,
+    torque_ratio: f64,
     torque_cost: f64,
 }
 
@@ -267,6 +289,8 @@ pub fn measure(
         |w, &t| measure_frame(p, traj, t, &forces, w),
     );
     let mut m = FrameMetrics::default();
+    // Per joint: frames over the limit, the largest ratio.
+    let mut by_joint = vec![(0usize, 0.0f64); p.model.nv()];
     let mut frames = Vec::with_capacity(times.len());
     let mut placed = Vec::with_capacity(times.len());
     for (r, fc, poses) in rows {
@@ -283,10 +307,15 @@ pub fn measure(
         m.joint_limit_violations.push(r.limit_violations);
         m.joint_limit_excess.push(r.limit_excess);
         m.torque_limit_violations.push(r.torque_violations);
+        m.torque_ratio.push(r.torque_ratio);
         m.torque_cost.push(r.torque_cost);
+        for &(j, ratio) in &r.torque_over {
+            by_joint[j].0 += 1;
+            by_joint[j].1 = by_joint[j].1.max(ratio);
+        }
         frames.push(fc);
     }
-    let summary = summarize(p.model, &m);
+    let summary = summarize(p.model, &m, &by_joint);
     Measurement {
         per_frame: m,
         summary,
@@ -402,13 +431,18 @@ fn measure_frame(
         slip = slip.max(fc.positions[h.point].distance(h.target));
     }
     let r = balance_residual(model, data, &s.q, &s.qd, &s.qdd, contacts);
-    let (mut tcost, mut tviol) = (0.0, 0);
+    let (mut tcost, mut tviol, mut torque_ratio) = (0.0, 0, 0.0f64);
+    let mut torque_over = vec![];
     for (j, joint) in model.joints.iter().enumerate() {
         if joint.actuated {
-            let tau = data.tau[j];
+            let (tau, effort) = (data.tau[j], joint.limits.effort);
             tcost += tau * tau;
-            if tau.abs() > joint.limits.effort * (1.0 + 1e-9) {
+            if tau.abs() > effort * (1.0 + 1e-9) {
                 tviol += 1;
+                torque_over.push((j, tau.abs() / effort));
+            }
+            if effort.is_finite() && effort > 0.0 {
+                torque_ratio = torque_ratio.max(tau.abs() / effort);
             }
         }
     }
@@ -434,16 +468,31 @@ fn measure_frame(
         limit_violations,
         limit_excess,
         torque_violations: tviol,
+        torque_over,
+        torque_ratio,
         torque_cost: tcost,
     };
     (row, fc, placed)
 }
 
-fn summarize(model: &Model, m: &FrameMetrics) -> SummaryMetrics {
+/// `by_joint`: per joint, the frames over its torque limit and the largest |τ| / effort there.
+fn summarize(model: &Model, m: &FrameMetrics, by_joint: &[(usize, f64)]) -> SummaryMetrics {
     let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
     let nact = model.joints.iter().filter(|j| j.actuated).count().max(1) as f64;
     let per_joint: Vec<f64> = m.torque_cost.iter().map(|c| (c / nact).sqrt()).collect();
+    let mut torque_limit_by_joint: Vec<JointTorqueExcess> = by_joint
+        .iter()
+        .enumerate()
+        .filter(|(_, &(frames, _))| frames > 0)
+        .map(|(j, &(frames, max_ratio))| JointTorqueExcess {
+            joint: model.joints[j].name.clone(),
+            frames,
+            max_ratio,
+        })
+        .collect();
+    torque_limit_by_joint
+        .sort_by(|a, b| b.frames.cmp(&a.frames).then_with(|| a.joint.cmp(&b.joint)));
     SummaryMetrics {
         max_penetration_m: max(&m.penetration_m),
         max_contact_limb_penetration_m: max(&m.contact_limb_penetration_m),
@@ -458,6 +507,8 @@ fn summarize(model: &Model, m: &FrameMetrics) -> SummaryMetrics {
         joint_limit_violations: m.joint_limit_violations.iter().sum(),
         max_joint_limit_excess: max(&m.joint_limit_excess),
         torque_limit_violations: m.torque_limit_violations.iter().sum(),
+        max_torque_ratio: max(&m.torque_ratio),
+        torque_limit_by_joint,
         rms_torque_nm: rms(&per_joint),
     }
 }
@@ -657,11 +708,26 @@ mod tests {
             start: vec![planned.clone()],
             end: vec![planned],
         };
-        let at = |src| measure(&problem, &traj, &[0.5], src).per_frame;
-        let (as_planned, resolved) = (
+        let at = |src| measure(&problem, &traj, &[0.5], src);
+        let (planned_run, resolved_run) = (
             at(ForceSource::Planned(&ft)),
             at(ForceSource::Resolved(&ft)),
         );
+        let (as_planned, resolved) = (&planned_run.per_frame, &resolved_run.per_frame);
+        // The one joint over is named, with its ratio, which is the frame's worst.
+        let ratio = tp[j].abs() / model.joints[j].limits.effort;
+        assert!(ratio > 1.0);
+        assert_eq!(
+            planned_run.summary.torque_limit_by_joint,
+            vec![JointTorqueExcess {
+                joint: model.joints[j].name.clone(),
+                frames: 1,
+                max_ratio: planned_run.summary.max_torque_ratio,
+            }]
+        );
+        assert!((as_planned.torque_ratio[0] - ratio).abs() < 1e-9 * ratio);
+        assert!(resolved_run.summary.torque_limit_by_joint.is_empty());
+        assert!(resolved.torque_ratio[0] <= 1.0 && resolved.torque_ratio[0] > 0.5);
         assert!(
             as_planned.force_residual_pct_weight[0] < 0.05,
             "{as_planned:?}"
