@@ -87,6 +87,20 @@ test('Plan walk runs to the end: 64 frames, three snapshots, metrics, progress p
   await expect(page.locator('#metrics td[data-metric="cones"]')).toHaveText(String(m.friction_cone_violations));
   expect(m.max_contact_limb_penetration_m).toBeDefined();
   await expect(page.locator('#metrics td[data-metric="contactLimbs"]')).toHaveText(`${(m.max_contact_limb_penetration_m! * 1000).toFixed(1)} mm`);
+  // walk keeps every joint within its effort limit: the peak torque is below 100 % and no joint is named
+  expect(m.max_torque_ratio).toBeGreaterThan(0.1);
+  expect(m.max_torque_ratio).toBeLessThan(1);
+  expect(m.torque_limit_by_joint).toEqual([]);
+  await expect(page.locator('#metrics td[data-metric="peakTorque"]')).toHaveText(`${(m.max_torque_ratio! * 100).toFixed(0)} % of limit`);
+  await expect(page.locator('#metrics td[data-metric="peakTorque"]')).toHaveAttribute('title', 'No joint over its torque limit');
+  // the plotted per-frame series are the ones the summary was taken from
+  const peaks = await page.evaluate(() => {
+    const met = (window as any).poise.lastPlanMotion.metrics;
+    const max = (a: Float64Array) => a.reduce((x, y) => Math.max(x, y), 0);
+    return { torque: max(met.torqueRatio), limbs: max(met.contactLimbPenetration) };
+  });
+  expect(peaks.torque).toBeCloseTo(m.max_torque_ratio!, 9);
+  expect(peaks.limbs).toBeCloseTo(m.max_contact_limb_penetration_m!, 9);
   await expect(page.locator('#metrics td[data-metric="planTime"]')).toHaveText(`${(plan.report.timings_ms.total / 1000).toFixed(2)} s`);
 
   // progress: messages came, every phase bar ended full

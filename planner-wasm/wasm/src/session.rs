@@ -20,6 +20,7 @@ use poise_core::model::Limb;
 use poise_core::planner::control::{Control, Progress};
 use poise_core::planner::display::{
     character_value, display_frames, motion_arrays, scene_display, snapshot_arrays, MotionArrays,
+    MotionMetrics,
 };
 use poise_core::planner::metrics::FrameContacts;
 use poise_core::planner::params::{PlanParams, Solver};
@@ -316,9 +317,11 @@ impl Session {
                     .push(on && self.params.grip_limbs.contains(&ee.limb));
             }
         }
-        let zeros = [0.0];
-        let residual = [balance.residual_pct_weight];
-        let moment = [balance.moment_residual.length()];
+        let metrics = MotionMetrics {
+            force_residual_pct: vec![balance.residual_pct_weight],
+            moment_residual: vec![balance.moment_residual.length()],
+            ..MotionMetrics::zeros(1)
+        };
         let display = display_frames(model, std::slice::from_ref(&q));
         let o = motion_object(&motion_arrays(
             &[0.0],
@@ -326,7 +329,7 @@ impl Session {
             display,
             std::slice::from_ref(&fc),
             self.params.friction,
-            [&zeros, &zeros, &residual, &moment, &zeros],
+            metrics,
         ));
         let json = serde_json::to_string(&balance).map_err(|e| JsError::new(&e.to_string()))?;
         let parsed = js_sys::JSON::parse(&json).map_err(|_| JsError::new("balance: bad JSON"))?;
@@ -680,16 +683,7 @@ impl Session {
 fn motion_object(m: &MotionArrays) -> Object {
     let f64s = |v: &[f64]| -> JsValue { Float64Array::from(v).into() };
     let metrics = Object::new();
-    for (key, v) in [
-        "penetration",
-        "selfPenetration",
-        "forceResidualPct",
-        "momentResidual",
-        "torqueCost",
-    ]
-    .into_iter()
-    .zip(&m.metrics)
-    {
+    for (key, v) in m.metrics.named() {
         set(&metrics, key, &f64s(v));
     }
     let o = Object::new();

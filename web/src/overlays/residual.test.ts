@@ -61,6 +61,11 @@ describe('support polygon of a frame and plotted series', () => {
     expect(s.normalForce.left_foot).toEqual([50, 50, 50, 50, 50]);
     expect(s.normalForce.right_hand).toEqual([0, 0, 0, 0, 0]);
     expect(s.penetrationMm[1]).toBeCloseTo(2, 12);
+    // series the motion lacks are nulls (no line), those it has are scaled to their units
+    expect(s.torquePct).toEqual([null, null, null, null, null]);
+    const rated = motionSeries({ ...m, metrics: { ...m.metrics, torqueRatio: Float64Array.from([0.5, 1.25, 0, 0, 0]), contactLimbPenetration: Float64Array.from([0.003, 0, 0, 0, 0]) } }, c);
+    expect(rated.torquePct.slice(0, 2)).toEqual([50, 125]);
+    expect(rated.contactLimbPenetrationMm[0]).toBeCloseTo(3, 12);
     const sum = motionSummary(m);
     expect(sum.duration).toBeCloseTo(0.4, 12);
     expect(sum.fps).toBeCloseTo(10, 9);

@@ -63,12 +63,22 @@ export interface FrameMetrics {
   penetration: Float64Array;
   /** Deepest penetration between two body parts (m, ≥ 0). */
   selfPenetration: Float64Array;
+  /**
+   * Deepest penetration into the scene of the hands and feet that hold, take or leave a contact
+   * (m, ≥ 0), which `penetration` leaves out; absent in motion files from before it was measured.
+   */
+  contactLimbPenetration?: Float64Array;
   /** |force part of the balance residual| as % of body weight. */
   forceResidualPct: Float64Array;
   /** |moment part of the balance residual about the CoM| (N·m). */
   momentResidual: Float64Array;
   /** Sum of squared actuated joint torques (N²·m²). */
   torqueCost: Float64Array;
+  /**
+   * The largest |τ| / effort limit of any joint (1: a joint at its limit); absent in motion files
+   * from before it was measured.
+   */
+  torqueRatio?: Float64Array;
 }
 
 /** A sampled motion: `frames` frames at times `t`. */

@@ -201,6 +201,10 @@ export interface PlanMetrics {
   /** The largest excess over a position limit (rad, or m for a prismatic joint); absent in older results. */
   max_joint_limit_excess?: number;
   torque_limit_violations: number;
+  /** The largest |τ| / effort limit of any joint in any frame; absent in older results. */
+  max_torque_ratio?: number;
+  /** The joints over their torque limit, the most frames first; absent in older results. */
+  torque_limit_by_joint?: { joint: string; frames: number; max_ratio: number }[];
   rms_torque_nm: number;
 }
 

@@ -22,6 +22,9 @@ export function checkMotion(m: Motion, c: CharacterInfo): void {
     ['metrics.forceResidualPct', m.metrics.forceResidualPct, F], ['metrics.momentResidual', m.metrics.momentResidual, F],
     ['metrics.torqueCost', m.metrics.torqueCost, F],
   ];
+  for (const key of ['contactLimbPenetration', 'torqueRatio'] as const) {
+    if (m.metrics[key] !== undefined) sizes.push([`metrics.${key}`, m.metrics[key], F]);
+  }
   for (const [name, a, n] of sizes) {
     if (!a || a.length !== n) throw new Error(`motion.${name} has ${a?.length ?? 'no'} values, expected ${n}`);
   }

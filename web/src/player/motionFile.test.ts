@@ -29,6 +29,18 @@ describe('readMotionFile', () => {
     expect(m.contactActive.some((a) => a === 1)).toBe(true);
   });
 
+  it('reads the series measured since 2026-12-18 when a file has them, and plays a file without them', () => {
+    const old = readMotionFile(walk());
+    expect(old.motion.metrics.torqueRatio).toBeUndefined();
+    expect(old.motion.metrics.contactLimbPenetration).toBeUndefined();
+    const raw = walk();
+    raw.motion.metrics.torqueRatio = Array.from({ length: 64 }, (_, f) => f / 100);
+    raw.motion.metrics.contactLimbPenetration = new Array(64).fill(0.002);
+    const m = readMotionFile(raw).motion.metrics;
+    expect(m.torqueRatio![63]).toBe(0.63);
+    expect(m.contactLimbPenetration![0]).toBe(0.002);
+  });
+
   it('names what is wrong', () => {
     expect(() => readMotionFile([])).toThrow('a motion file must be a JSON object');
     expect(() => readMotionFile({ ...walk(), format: 'poise-result' })).toThrow(/result\.json holds the metrics .* motion\.json/);
@@ -48,6 +60,9 @@ describe('readMotionFile', () => {
     const missing = walk();
     delete missing.motion.metrics.torqueCost;
     expect(() => readMotionFile(missing)).toThrow('motion.metrics.torqueCost is missing');
+    const ratio = walk();
+    ratio.motion.metrics.torqueRatio = [0.5];
+    expect(() => readMotionFile(ratio)).toThrow('motion.metrics.torqueRatio has 1 values, expected 64');
     const tri = walk();
     tri.scene = { positions: [0, 0, 0], indices: [0, 0, 1], groundZ: null };
     expect(() => readMotionFile(tri)).toThrow('scene.indices[2] = 1 is not a vertex (1 vertices)');

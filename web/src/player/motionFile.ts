@@ -138,6 +138,10 @@ export function readMotionFile(json: unknown): PlayableMotion {
     momentResidual: f64(met, 'momentResidual', 'motion.metrics.'),
     torqueCost: f64(met, 'torqueCost', 'motion.metrics.'),
   };
+  // Measured since 2026-12-18; older files play without them.
+  for (const key of ['contactLimbPenetration', 'torqueRatio'] as const) {
+    if (key in met) metrics[key] = f64(met, key, 'motion.metrics.');
+  }
   const motion: Motion = {
     frames,
     t: f64(m, 't', at),

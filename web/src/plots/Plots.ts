@@ -1,6 +1,6 @@
 /**
- * The plots strip: four uPlot charts of a motion (balance residual, normal force per limb, torque
- * cost, penetration), sharing the time axis with the player. A cursor line follows the clock;
+ * The plots strip: four uPlot charts of a motion (balance residual, normal force per limb, the
+ * worst joint torque against its limit, penetration), sharing the time axis with the player. A cursor line follows the clock;
  * clicking a chart seeks to the clicked time.
  */
 import uPlot from 'uplot';
@@ -12,7 +12,7 @@ interface ChartSpec {
   id: string;
   title: string;
   unit: string;
-  series: { label: string; stroke: string; values: (s: MotionSeries) => number[] }[];
+  series: { label: string; stroke: string; dash?: number[]; values: (s: MotionSeries) => (number | null)[] }[];
 }
 
 const SPECS: ChartSpec[] = [
@@ -25,10 +25,16 @@ const SPECS: ChartSpec[] = [
       { label: 'RH', stroke: '#e3a97a', values: (s) => s.normalForce.right_hand },
     ],
   },
-  { id: 'torque', title: 'Torque cost', unit: 'N²·m²', series: [{ label: 'Σ τ²', stroke: '#4a5a6c', values: (s) => s.torqueCost }] },
+  {
+    id: 'torque', title: 'Joint torque', unit: '% of limit', series: [
+      { label: 'worst joint', stroke: '#4a5a6c', values: (s) => s.torquePct },
+      { label: 'limit', stroke: '#d93a3a', dash: [4, 4], values: (s) => s.t.map(() => 100) },
+    ],
+  },
   {
     id: 'penetration', title: 'Penetration', unit: 'mm', series: [
       { label: 'scene', stroke: '#d93a3a', values: (s) => s.penetrationMm },
+      { label: 'contact limbs', stroke: '#8a5cc2', values: (s) => s.contactLimbPenetrationMm },
       { label: 'self', stroke: '#e39a3a', values: (s) => s.selfPenetrationMm },
     ],
   },
@@ -54,7 +60,7 @@ export class Plots {
   constructor(private readonly container: HTMLElement, private readonly onSeek: (t: number) => void) {
     this.empty = document.createElement('p');
     this.empty.className = 'plots-empty';
-    this.empty.textContent = 'Plots of balance, contact forces, torque cost and penetration appear here once a motion is loaded.';
+    this.empty.textContent = 'Plots of balance, contact forces, joint torque and penetration appear here once a motion is loaded.';
     container.append(this.empty);
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
@@ -99,7 +105,7 @@ export class Plots {
         cursor: { drag: { x: false, y: false }, points: { show: false }, y: false },
         scales: { x: { time: false } },
         axes: [{ ...AXIS, size: 26 }, { ...AXIS, size: 44, values: (_u: uPlot, v: number[]) => v.map(compact) }],
-        series: [{ label: 't (s)' }, ...spec.series.map((x) => ({ label: x.label, stroke: x.stroke, width: 1.5 }))],
+        series: [{ label: 't (s)' }, ...spec.series.map((x) => ({ label: x.label, stroke: x.stroke, width: 1.5, dash: x.dash }))],
       }, [s.t, ...spec.series.map((x) => x.values(s))], cell);
       const cursor = document.createElement('div');
       cursor.className = 'plot-cursor';

@@ -1,7 +1,8 @@
 /**
  * The plotted series of a motion, per frame, in display units: balance residual (% body weight),
- * normal contact force per limb (N, Σ f·n over the limb's points), torque cost (N²·m²),
- * penetration into the scene and self-penetration (mm).
+ * normal contact force per limb (N, Σ f·n over the limb's points), the worst joint torque (% of
+ * its effort limit), penetration into the scene, of the hands and feet in contact, and
+ * self-penetration (mm). A series the motion does not hold (an older file) is all null.
  */
 import type { CharacterInfo, ContactPointInfo, Motion } from '../planner/motion';
 
@@ -14,8 +15,10 @@ export interface MotionSeries {
   residualPct: number[];
   /** Normal force (N) per limb, in `PLOT_LIMBS` order. */
   normalForce: Record<LimbName, number[]>;
-  torqueCost: number[];
+  /** The largest |τ| / effort of a joint, % (100: at its limit). */
+  torquePct: (number | null)[];
   penetrationMm: number[];
+  contactLimbPenetrationMm: (number | null)[];
   selfPenetrationMm: number[];
 }
 
@@ -34,10 +37,16 @@ export function motionSeries(m: Motion, c: CharacterInfo): MotionSeries {
     t: Array.from(m.t),
     residualPct: Array.from(m.metrics.forceResidualPct),
     normalForce,
-    torqueCost: Array.from(m.metrics.torqueCost),
+    torquePct: optional(m.metrics.torqueRatio, m.frames, 100),
     penetrationMm: Array.from(m.metrics.penetration, (x) => x * 1000),
+    contactLimbPenetrationMm: optional(m.metrics.contactLimbPenetration, m.frames, 1000),
     selfPenetrationMm: Array.from(m.metrics.selfPenetration, (x) => x * 1000),
   };
+}
+
+/** `a` × `scale`, or `frames` nulls (no line drawn) when the motion lacks the series. */
+function optional(a: Float64Array | undefined, frames: number, scale: number): (number | null)[] {
+  return a ? Array.from(a, (x) => x * scale) : new Array<number | null>(frames).fill(null);
 }
 
 /** Summary figures for the Metrics table. */

@@ -17,7 +17,7 @@ const ROWS: { key: string; label: string; title: string; value: (s: ReturnType<t
 ];
 
 /** Rows from the planner's own summary (result.json `metrics` and `timings_ms`). */
-const REPORT_ROWS: { key: string; label: string; title: string; value: (r: PlanReport) => string }[] = [
+const REPORT_ROWS: { key: string; label: string; title: string; value: (r: PlanReport) => string; detail?: (r: PlanReport) => string }[] = [
   { key: 'planTime', label: 'Planning time', title: 'Wall time of the plan in the planner (result.json timings_ms.total)', value: (r) => `${(r.timings_ms.total / 1000).toFixed(2)} s` },
   { key: 'rmsResidual', label: 'RMS residual', title: 'Root mean square force balance residual over frames, % of body weight (planner summary)', value: (r) => `${r.metrics.rms_force_residual_pct_weight.toFixed(2)} % BW` },
   { key: 'slip', label: 'Max contact slip', title: 'Largest distance of a held contact point from its target (planner summary)', value: (r) => `${(r.metrics.max_contact_slip_m * 1000).toFixed(1)} mm` },
@@ -34,6 +34,16 @@ const REPORT_ROWS: { key: string; label: string; title: string; value: (r: PlanR
       const m = r.metrics;
       const by = m.joint_limit_violations > 0 ? ` (≤ ${((m.max_joint_limit_excess ?? 0) * 180 / Math.PI).toFixed(2)}°)` : '';
       return `${m.joint_limit_violations}${by} / ${m.torque_limit_violations}`;
+    },
+  },
+  {
+    key: 'peakTorque', label: 'Peak torque',
+    title: 'The largest joint torque as a share of its effort limit (planner summary); hover the value for the joints over their limits',
+    value: (r) => r.metrics.max_torque_ratio === undefined ? '—' : `${(r.metrics.max_torque_ratio * 100).toFixed(0)} % of limit`,
+    detail: (r) => {
+      const over = r.metrics.torque_limit_by_joint ?? [];
+      if (over.length === 0) return r.metrics.max_torque_ratio === undefined ? '' : 'No joint over its torque limit';
+      return `Over their torque limit: ${over.map((o) => `${o.joint} ${o.frames} frames (up to ${(o.max_ratio * 100).toFixed(0)} %)`).join(', ')}`;
     },
   },
   { key: 'rmsTorque', label: 'RMS torque', title: 'RMS over frames of the RMS actuated joint torque (planner summary)', value: (r) => `${r.metrics.rms_torque_nm.toFixed(1)} N·m` },
@@ -53,7 +63,11 @@ export class MetricsPanel {
 
   /** The planner's summary of the shown plan (null: none, e.g. a key pose is shown). */
   setReport(r: PlanReport | null) {
-    for (const row of REPORT_ROWS) this.cells.get(row.key)!.textContent = r ? row.value(r) : '—';
+    for (const row of REPORT_ROWS) {
+      const td = this.cells.get(row.key)!;
+      td.textContent = r ? row.value(r) : '—';
+      if (row.detail) td.title = r ? row.detail(r) : '';
+    }
   }
 
   setMotion(m: Motion | null) {

@@ -7,7 +7,8 @@
 //! `scene` (`positions` V × 3 m, `indices` T × 3, `groundZ` m or null: the triangles the app
 //! shows) and `motion`: the `Motion` of `motion.ts` (`frames`, `t`, `q`, `com`,
 //! `contactPositions`, `contactForces`, `contactActive`, `friction`, `contactNormals`,
-//! `metrics.{penetration, selfPenetration, forceResidualPct, momentResidual, torqueCost}`)
+//! `metrics.{penetration, contactLimbPenetration, selfPenetration, forceResidualPct,
+//! momentResidual, torqueCost, torqueRatio}`)
 //! except that `bodyPoses` holds only the bodies listed in `motion.bodies` (those that carry a
 //! capsule, increasing): frames × bodies × 7 (position m, quaternion x, y, z, w).
 //!
@@ -39,7 +40,7 @@ pub mod decimals {
     pub const MU: i32 = 3;
     /// Penetration depths (m).
     pub const DEPTH: i32 = 6;
-    /// Residuals (% body weight, N·m).
+    /// Residuals (% body weight, N·m) and torque ratios.
     pub const RESIDUAL: i32 = 4;
 }
 
@@ -77,13 +78,15 @@ pub fn motion_json(scenario: &str, model: &Model, scene: &Scene, m: &MotionArray
         })
         .collect();
     let s = scene_display(scene);
-    let [pen, self_pen, residual, moment, torque] = &m.metrics;
     let mut metrics = Map::new();
-    metrics.insert("penetration".into(), nums(pen, DEPTH));
-    metrics.insert("selfPenetration".into(), nums(self_pen, DEPTH));
-    metrics.insert("forceResidualPct".into(), nums(residual, RESIDUAL));
-    metrics.insert("momentResidual".into(), nums(moment, RESIDUAL));
-    metrics.insert("torqueCost".into(), nums(torque, FORCE));
+    for (key, v) in m.metrics.named() {
+        let d = match key {
+            "penetration" | "contactLimbPenetration" | "selfPenetration" => DEPTH,
+            "torqueCost" => FORCE,
+            _ => RESIDUAL,
+        };
+        metrics.insert(key.into(), nums(v, d));
+    }
     json!({
         "format": MOTION_FORMAT,
         "version": MOTION_VERSION,

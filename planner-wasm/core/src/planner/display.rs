@@ -10,7 +10,7 @@ use crate::algorithm::{center_of_mass_placed, forward_kinematics};
 use crate::data::Data;
 use crate::model::Model;
 use crate::parallel::par_map_init;
-use crate::planner::metrics::FrameContacts;
+use crate::planner::metrics::{FrameContacts, FrameMetrics};
 use crate::planner::plan::{PlanOutput, Snapshot};
 use crate::scene::{PartKind, PieceShape, Scene};
 
@@ -67,9 +67,67 @@ impl DisplayFrames {
     }
 }
 
-/// The per-frame metrics a viewer shows, each `frames` long: penetration into the scene (m),
-/// self-penetration (m), force residual (% of body weight), moment residual (N·m), Σ τ² (N²·m²).
-pub type ShownMetrics<'a> = [&'a [f64]; 5];
+/// The per-frame metrics a viewer shows, each `frames` long (the `FrameMetrics` of
+/// `web/src/planner/motion.ts`, whose names `MotionMetrics::named` gives).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MotionMetrics {
+    /// Deepest penetration into the scene (m), the hands and feet in contact left out.
+    pub penetration: Vec<f64>,
+    /// Deepest penetration into the scene of the hands and feet in contact (m).
+    pub contact_limb_penetration: Vec<f64>,
+    /// Deepest penetration between two body parts (m).
+    pub self_penetration: Vec<f64>,
+    /// Force residual (% of body weight).
+    pub force_residual_pct: Vec<f64>,
+    /// Moment residual about the centre of mass (N·m).
+    pub moment_residual: Vec<f64>,
+    /// Σ τ² over actuated joints (N²·m²).
+    pub torque_cost: Vec<f64>,
+    /// The largest |τ| / effort limit of a joint (1: at its limit).
+    pub torque_ratio: Vec<f64>,
+}
+
+impl MotionMetrics {
+    /// All zero, `frames` long.
+    pub fn zeros(frames: usize) -> MotionMetrics {
+        let z = vec![0.0; frames];
+        MotionMetrics {
+            penetration: z.clone(),
+            contact_limb_penetration: z.clone(),
+            self_penetration: z.clone(),
+            force_residual_pct: z.clone(),
+            moment_residual: z.clone(),
+            torque_cost: z.clone(),
+            torque_ratio: z,
+        }
+    }
+
+    /// The metrics as measured.
+    pub fn of(pf: &FrameMetrics) -> MotionMetrics {
+        MotionMetrics {
+            penetration: pf.penetration_m.clone(),
+            contact_limb_penetration: pf.contact_limb_penetration_m.clone(),
+            self_penetration: pf.self_penetration_m.clone(),
+            force_residual_pct: pf.force_residual_pct_weight.clone(),
+            moment_residual: pf.moment_residual_nm.clone(),
+            torque_cost: pf.torque_cost.clone(),
+            torque_ratio: pf.torque_ratio.clone(),
+        }
+    }
+
+    /// Each series with its name in the viewer's `FrameMetrics` (and motion.json).
+    pub fn named(&self) -> [(&'static str, &[f64]); 7] {
+        [
+            ("penetration", &self.penetration),
+            ("contactLimbPenetration", &self.contact_limb_penetration),
+            ("selfPenetration", &self.self_penetration),
+            ("forceResidualPct", &self.force_residual_pct),
+            ("momentResidual", &self.moment_residual),
+            ("torqueCost", &self.torque_cost),
+            ("torqueRatio", &self.torque_ratio),
+        ]
+    }
+}
 
 /// A sampled motion as the viewer plays it: the `Motion` of `web/src/planner/motion.ts`, every
 /// array flat and row-major, planner world frame (z-up), SI units. P is the number of contact
@@ -93,8 +151,8 @@ pub struct MotionArrays {
     pub friction: Vec<f64>,
     /// Surface normal of held points (zero when free), frames × P × 3.
     pub contact_normals: Vec<f64>,
-    /// The shown metrics (see `ShownMetrics`), each frames long.
-    pub metrics: [Vec<f64>; 5],
+    /// The shown metrics, each frames long.
+    pub metrics: MotionMetrics,
 }
 
 /// The viewer's arrays for configurations `qs` at `times` with their body poses (`display`,
@@ -106,7 +164,7 @@ pub fn motion_arrays(
     display: DisplayFrames,
     contacts: &[FrameContacts],
     mu: f64,
-    metrics: ShownMetrics,
+    metrics: MotionMetrics,
 ) -> MotionArrays {
     let flat3 = |f: &dyn Fn(&FrameContacts) -> &Vec<glam::DVec3>| -> Vec<f64> {
         contacts
@@ -138,7 +196,7 @@ pub fn motion_arrays(
             })
             .collect(),
         contact_normals: flat3(&|c| &c.normals),
-        metrics: metrics.map(<[f64]>::to_vec),
+        metrics,
     }
 }
 
@@ -150,20 +208,13 @@ pub fn snapshot_arrays(out: &PlanOutput, snap: &Snapshot, mu: f64) -> MotionArra
         .iter()
         .map(|&t| snap.trajectory.eval(t).q)
         .collect();
-    let pf = &snap.per_frame;
     motion_arrays(
         &out.times,
         &qs,
         snap.display.clone(),
         &snap.contacts,
         mu,
-        [
-            &pf.penetration_m,
-            &pf.self_penetration_m,
-            &pf.force_residual_pct_weight,
-            &pf.moment_residual_nm,
-            &pf.torque_cost,
-        ],
+        MotionMetrics::of(&snap.per_frame),
     )
 }
 
