@@ -258,3 +258,30 @@ fn crawl_stands_on_a_solid_ground_and_an_unknown_ground_part_is_named() {
         "{e}"
     );
 }
+
+/// Climb's key pose 17 puts the left foot on the hold the right foot leaves there: the schedule
+/// lets the right foot go one keyframe interval early (a handover). No other built-in scenario
+/// has one limb take another's spot.
+#[test]
+fn climb_hands_the_right_foots_hold_to_the_left_foot_at_key_pose_17() {
+    use poise_core::planner::plan::contact_schedule;
+    use poise_core::planner::repair::repair;
+    for name in ["climb", "crawl", "truck", "walk", "push"] {
+        let s = load(name);
+        let (poses, _) = repair(&s.model, &s.scene, &s.poses, &s.spec.params.repair).unwrap();
+        let schedule = contact_schedule(&s.model, &poses, &s.spec.params);
+        let effector = |limb| {
+            s.model
+                .end_effectors
+                .iter()
+                .position(|e| e.limb == limb)
+                .unwrap()
+        };
+        let expected = if name == "climb" {
+            vec![(16, effector(Limb::RightFoot), effector(Limb::LeftFoot))]
+        } else {
+            vec![]
+        };
+        assert_eq!(schedule.handovers, expected, "{name}");
+    }
+}

@@ -462,6 +462,17 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         ));
     }
     diagnostics.extend(regrasps.iter().map(Regrasp::describe));
+    diagnostics.extend(schedule.handovers.iter().map(|&(j, leaving, arriving)| {
+        let last = &initial.times[key_keyframes[j + 1] - 1..=key_keyframes[j + 1]];
+        format!(
+            "key pose {}: the {} takes the {}'s hold, so the {} lets go {:.2} s before it (one keyframe), not at the key pose",
+            j + 1,
+            model.end_effectors[arriving].limb.label(),
+            model.end_effectors[leaving].limb.label(),
+            model.end_effectors[leaving].limb.label(),
+            last[1] - last[0]
+        )
+    }));
     Ok(PlanOutput {
         samples,
         points: schedule.points.clone(),
@@ -604,6 +615,18 @@ const BRANCH_GAP: f64 = 1.0;
 /// differently because the body moved (the push scenario's right arm, 1.70 → 1.52 rad; the climb
 /// has flips of 2.3 → 1.4 and 3.1 → 0.3 rad).
 const BRANCH_GAIN: f64 = 0.7;
+
+/// The contact schedule `plan` follows for repaired key poses `poses` (their holds made
+/// consistent first, as `plan` does).
+pub fn contact_schedule(
+    model: &Model,
+    poses: &[RepairedPose],
+    params: &PlanParams,
+) -> ContactSchedule {
+    let (consolidated, _, _, stuck) = consolidate_holds(model, poses, params);
+    let candidates: Vec<(usize, usize)> = stuck.iter().map(|r| (r.segment, r.effector)).collect();
+    ContactSchedule::new(model, &consolidated, &params.grip_limbs, &candidates)
+}
 
 /// Makes holds consistent across key poses: where a limb is active at poses j and j+1 with
 /// placements (patch centres) less than `HOLD_SNAP_DISTANCE` apart, pose j+1 takes pose j's

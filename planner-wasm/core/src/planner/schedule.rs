@@ -10,6 +10,12 @@
 //! of a segment in which it lifts off or touches down (its sole is on the surface at the key
 //! pose, and the capsule rounds the sole).
 //!
+//! A limb that leaves its hold at a key pose where another limb takes the same spot (their patch
+//! centres closer than `HANDOVER_DISTANCE`: climb's key pose 17 puts the left foot where the right
+//! foot stands) lets go one keyframe interval before that key pose (a *handover*): two feet
+//! cannot stand in one place at once, and holding both there trades the hold's slip against the
+//! feet's collision. It lets go only while `MIN_HOLDS_LEFT` other limbs stay held there.
+//!
 //! A hold the key poses keep on limb configurations no motion on the hold joins (a *regrasp*,
 //! see `plan::Regrasp`) is released: the limb is free in that segment, and touches down at its
 //! end where it was. It is released only while at least `MIN_HOLDS_LEFT` other limbs stay
@@ -25,8 +31,12 @@ use crate::planner::problem::RepairedPose;
 /// Two targets of a limb at consecutive poses closer than this (m) are the same hold.
 pub const HOLD_TOLERANCE: f64 = 0.02;
 
-/// Holds are released for regrasps in a segment only if this many other limbs stay held there.
+/// Holds are released for regrasps and handovers only if this many other limbs stay held there.
 pub const MIN_HOLDS_LEFT: usize = 2;
+
+/// A limb arriving at a key pose with its patch centre closer than this (m) to that of a limb
+/// leaving there takes over its spot (a handover): about a hand's or a foot's width.
+pub const HANDOVER_DISTANCE: f64 = 0.10;
 
 /// The schedule of a plan.
 #[derive(Clone, Debug)]
@@ -43,6 +53,10 @@ pub struct ContactSchedule {
     pub segment_skip_ends: Vec<Vec<bool>>,
     /// The (segment, effector) holds released for a regrasp.
     pub released: Vec<(usize, usize)>,
+    /// Handovers: (segment, effector leaving, effector arriving) where the leaving limb lets go
+    /// in the last keyframe interval of the segment, since the arriving one takes its spot at the
+    /// segment's end key pose.
+    pub handovers: Vec<(usize, usize, usize)>,
 }
 
 impl ContactSchedule {
@@ -143,6 +157,7 @@ impl ContactSchedule {
             segment_skip.push(skip);
             segment_skip_ends.push(skip_ends);
         }
+        let handovers = handovers(model, poses, &points, &segment_held);
         ContactSchedule {
             points,
             segments,
@@ -150,6 +165,7 @@ impl ContactSchedule {
             segment_skip,
             segment_skip_ends,
             released,
+            handovers,
         }
     }
 
@@ -160,7 +176,17 @@ impl ContactSchedule {
         let mut skip = vec![];
         for (j, w) in key_keyframes.windows(2).enumerate() {
             for k in w[0]..w[1] {
-                held.push(self.segment_held[j].clone());
+                let mut h = self.segment_held[j].clone();
+                if k + 1 == w[1] {
+                    h.retain(|c| {
+                        let e = self.points[c.point].effector;
+                        !self
+                            .handovers
+                            .iter()
+                            .any(|&(s, leaving, _)| s == j && leaving == e)
+                    });
+                }
+                held.push(h);
                 let end = k == w[0] || k + 1 == w[1];
                 skip.push(if end {
                     self.segment_skip_ends[j].clone()
@@ -171,6 +197,47 @@ impl ContactSchedule {
         }
         (held, skip)
     }
+}
+
+/// The handovers of the schedule (see `ContactSchedule::handovers`): at the end key pose of
+/// segment j, an effector held through j and not through j + 1 whose spot an effector not held
+/// through j, active there, takes, while `MIN_HOLDS_LEFT` other effectors stay held through j.
+fn handovers(
+    model: &Model,
+    poses: &[RepairedPose],
+    points: &[BodyPoint],
+    segment_held: &[Vec<HeldContact>],
+) -> Vec<(usize, usize, usize)> {
+    let holds = |j: usize| -> Vec<usize> {
+        let mut e: Vec<usize> = segment_held.get(j).map_or(vec![], |h| {
+            h.iter().map(|c| points[c.point].effector).collect()
+        });
+        e.dedup();
+        e
+    };
+    let mut out = vec![];
+    for j in 0..segment_held.len() {
+        let (now, next) = (holds(j), holds(j + 1));
+        let at_end = |ei: usize| poses[j + 1].contacts.iter().find(|c| c.effector == ei);
+        let mut leaving: Vec<usize> = vec![];
+        for &b in now.iter().filter(|b| !next.contains(b)) {
+            let Some(cb) = at_end(b) else { continue };
+            let taker = (0..model.end_effectors.len()).find(|&a| {
+                a != b
+                    && !now.contains(&a)
+                    && at_end(a).is_some_and(|ca| {
+                        centre(&ca.points).distance(centre(&cb.points)) < HANDOVER_DISTANCE
+                    })
+            });
+            if let Some(a) = taker {
+                if now.len() - leaving.len() > MIN_HOLDS_LEFT {
+                    leaving.push(b);
+                    out.push((j, b, a));
+                }
+            }
+        }
+    }
+    out
 }
 
 fn centre(points: &[DVec3]) -> DVec3 {
@@ -219,6 +286,63 @@ mod tests {
             .collect();
         e.dedup();
         e
+    }
+
+    /// Key pose 1 puts the left foot 3 cm from where the right foot stands, and the right foot
+    /// leaves after it (climb's key pose 17): the right foot lets go in the last interval before
+    /// key pose 1, while both hands stay held; not with only one hand held, nor when the left foot
+    /// lands farther than `HANDOVER_DISTANCE` away.
+    #[test]
+    fn a_limb_whose_spot_another_takes_lets_go_one_interval_early() {
+        let model =
+            build_rocketbox(URDF, "rocketbox_male.urdf", &RocketboxOptions::default()).unwrap();
+        let effector = |limb| {
+            model
+                .end_effectors
+                .iter()
+                .position(|e| e.limb == limb)
+                .unwrap()
+        };
+        let (lf, rf) = (effector(Limb::LeftFoot), effector(Limb::RightFoot));
+        let three = |hands: &[Limb], offset: DVec3| -> Vec<RepairedPose> {
+            let limbs: Vec<Limb> = [Limb::RightFoot].iter().chain(hands).copied().collect();
+            let p0 = standing_on(&model, &limbs).remove(0);
+            let right = p0.contacts[0].clone();
+            let left = ContactTarget {
+                limb: Limb::LeftFoot,
+                effector: lf,
+                points: right.points.iter().map(|p| *p + offset).collect(),
+                normal: right.normal,
+            };
+            let mut p1 = p0.clone();
+            p1.contacts.push(left.clone());
+            let mut p2 = p0.clone();
+            p2.contacts[0] = left;
+            vec![p0, p1, p2]
+        };
+        let both_hands = [Limb::LeftHand, Limb::RightHand];
+        let near = DVec3::new(0.03, 0.0, 0.0);
+        let s = ContactSchedule::new(&model, &three(&both_hands, near), &[], &[]);
+        assert_eq!(s.handovers, vec![(0, rf, lf)]);
+        let (held, _) = s.per_interval(&[0, 3, 6]);
+        let feet = |k: usize| -> Vec<usize> {
+            let mut e: Vec<usize> = held[k]
+                .iter()
+                .map(|h| s.points[h.point].effector)
+                .filter(|&e| e == lf || e == rf)
+                .collect();
+            e.dedup();
+            e
+        };
+        assert_eq!((feet(0), feet(1), feet(2)), (vec![rf], vec![rf], vec![]));
+        assert_eq!((feet(3), feet(5)), (vec![lf], vec![lf]));
+        assert!((0..6).all(|k| held[k].len() >= 8), "both hands stay held");
+
+        let one_hand = ContactSchedule::new(&model, &three(&[Limb::LeftHand], near), &[], &[]);
+        assert!(one_hand.handovers.is_empty());
+        let far = DVec3::new(HANDOVER_DISTANCE + 0.01, 0.0, 0.0);
+        let apart = ContactSchedule::new(&model, &three(&both_hands, far), &[], &[]);
+        assert!(apart.handovers.is_empty());
     }
 
     #[test]
