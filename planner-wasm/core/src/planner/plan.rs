@@ -274,8 +274,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         .clamp(1, 64);
 
     // Phase 1.
-    let candidates: Vec<(usize, usize)> = stuck.iter().map(|r| (r.segment, r.effector)).collect();
-    let schedule = ContactSchedule::new(model, input.poses, &params.grip_limbs, &candidates);
+    let schedule = schedule_of(model, input.poses, &stuck, params);
     let regrasps: Vec<Regrasp> = stuck
         .into_iter()
         .filter(|r| schedule.released.contains(&(r.segment, r.effector)))
@@ -463,14 +462,14 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     }
     diagnostics.extend(regrasps.iter().map(Regrasp::describe));
     diagnostics.extend(schedule.handovers.iter().map(|&(j, leaving, arriving)| {
-        let last = &initial.times[key_keyframes[j + 1] - 1..=key_keyframes[j + 1]];
+        let k = key_keyframes[j + 1];
         format!(
             "key pose {}: the {} takes the {}'s hold, so the {} lets go {:.2} s before it (one keyframe), not at the key pose",
             j + 1,
             model.end_effectors[arriving].limb.label(),
             model.end_effectors[leaving].limb.label(),
             model.end_effectors[leaving].limb.label(),
-            last[1] - last[0]
+            initial.times[k] - initial.times[k - 1]
         )
     }));
     Ok(PlanOutput {
@@ -624,8 +623,18 @@ pub fn contact_schedule(
     params: &PlanParams,
 ) -> ContactSchedule {
     let (consolidated, _, _, stuck) = consolidate_holds(model, poses, params);
+    schedule_of(model, &consolidated, &stuck, params)
+}
+
+/// The schedule of consolidated key poses, the holds in `stuck` candidates for a regrasp.
+fn schedule_of(
+    model: &Model,
+    consolidated: &[RepairedPose],
+    stuck: &[Regrasp],
+    params: &PlanParams,
+) -> ContactSchedule {
     let candidates: Vec<(usize, usize)> = stuck.iter().map(|r| (r.segment, r.effector)).collect();
-    ContactSchedule::new(model, &consolidated, &params.grip_limbs, &candidates)
+    ContactSchedule::new(model, consolidated, &params.grip_limbs, &candidates)
 }
 
 /// Makes holds consistent across key poses: where a limb is active at poses j and j+1 with
