@@ -279,6 +279,19 @@ mod tests {
         vec![RepairedPose { q, contacts }; 2]
     }
 
+    fn rocketbox() -> Model {
+        build_rocketbox(URDF, "rocketbox_male.urdf", &RocketboxOptions::default()).unwrap()
+    }
+
+    /// Index of `limb`'s end-effector.
+    fn effector_of(model: &Model, limb: Limb) -> usize {
+        model
+            .end_effectors
+            .iter()
+            .position(|e| e.limb == limb)
+            .unwrap()
+    }
+
     fn held_effectors(s: &ContactSchedule) -> Vec<usize> {
         let mut e: Vec<usize> = s.segment_held[0]
             .iter()
@@ -294,15 +307,8 @@ mod tests {
     /// lands farther than `HANDOVER_DISTANCE` away.
     #[test]
     fn a_limb_whose_spot_another_takes_lets_go_one_interval_early() {
-        let model =
-            build_rocketbox(URDF, "rocketbox_male.urdf", &RocketboxOptions::default()).unwrap();
-        let effector = |limb| {
-            model
-                .end_effectors
-                .iter()
-                .position(|e| e.limb == limb)
-                .unwrap()
-        };
+        let model = rocketbox();
+        let effector = |limb| effector_of(&model, limb);
         let (lf, rf) = (effector(Limb::LeftFoot), effector(Limb::RightFoot));
         let three = |hands: &[Limb], offset: DVec3| -> Vec<RepairedPose> {
             let limbs: Vec<Limb> = [Limb::RightFoot].iter().chain(hands).copied().collect();
@@ -347,15 +353,8 @@ mod tests {
 
     #[test]
     fn a_regrasp_releases_its_hold_only_while_two_other_limbs_stay_held() {
-        let model =
-            build_rocketbox(URDF, "rocketbox_male.urdf", &RocketboxOptions::default()).unwrap();
-        let effector = |limb| {
-            model
-                .end_effectors
-                .iter()
-                .position(|e| e.limb == limb)
-                .unwrap()
-        };
+        let model = rocketbox();
+        let effector = |limb| effector_of(&model, limb);
         let (lf, rf, rh) = (
             effector(Limb::LeftFoot),
             effector(Limb::RightFoot),
