@@ -1,7 +1,7 @@
 /**
  * The plots strip: four uPlot charts of a motion (balance residual, normal force per limb, the
- * worst joint torque against its limit, penetration), sharing the time axis with the player. A cursor line follows the clock;
- * clicking a chart seeks to the clicked time.
+ * worst joint torque against its limit, penetration), sharing the time axis with the player. A
+ * cursor line follows the clock; clicking a chart seeks to the clicked time.
  */
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
