@@ -272,3 +272,37 @@ fn a_zero_length_segment_is_an_error_naming_it() {
     assert!(e.location.contains("segment 0"), "{e}");
     assert!(e.message.contains("duration"), "{e}");
 }
+
+#[test]
+fn a_rest_pose_that_asks_more_than_the_characters_strength_is_named() {
+    // The suitcase, 30 kg instead of 15, the walk starting and ending at rest: twice the load
+    // that brings its right wrist near its 15 N·m: its right arm cannot hold it still.
+    let mut s = spec("suitcase");
+    s.payloads[0].mass_kg = 30.0;
+    let sc = load_spec(&s).unwrap();
+    let mut p = params(&sc);
+    p.full_dof.free_end_velocities = false;
+    let out = plan(&sc, &p).0.unwrap().output;
+    println!("{:?}", out.diagnostics);
+    // Each end held at rest beyond a joint's strength is named, with its share of the limit.
+    let ratio = &out.final_.per_frame.torque_ratio;
+    let ends = [(0, ratio[0]), (1, ratio[ratio.len() - 1])];
+    assert!(ends.iter().any(|&(_, r)| r > 1.0), "{ends:?}");
+    for (pose, r) in ends.into_iter().filter(|&(_, r)| r > 1.0) {
+        let pct = format!("at {:.0} % of its effort limit", 100.0 * r);
+        assert_diagnosis(
+            &out.diagnostics,
+            &[&format!("key pose {pose}:"), "at rest", &pct, "strength"],
+        );
+    }
+    // The 15 kg the scenario carries stays within the wrist's strength: no such diagnosis.
+    let sc = load_spec(&spec("suitcase")).unwrap();
+    let mut p = params(&sc);
+    p.full_dof.free_end_velocities = false;
+    let out = plan(&sc, &p).0.unwrap().output;
+    assert!(
+        !out.diagnostics.iter().any(|d| d.contains("strength")),
+        "{:?}",
+        out.diagnostics
+    );
+}
