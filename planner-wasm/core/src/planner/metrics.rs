@@ -161,7 +161,6 @@ struct FrameRow {
     slip: f64,
     limit_violations: usize,
     limit_excess: f64,
-    torque_violations: usize,
     /// (joint, |τ| / effort) of each joint over its limit.
     torque_over: Vec<(usize, f64)>,
     torque_ratio: f64,
@@ -306,7 +305,7 @@ pub fn measure(
         m.contact_slip_m.push(r.slip);
         m.joint_limit_violations.push(r.limit_violations);
         m.joint_limit_excess.push(r.limit_excess);
-        m.torque_limit_violations.push(r.torque_violations);
+        m.torque_limit_violations.push(r.torque_over.len());
         m.torque_ratio.push(r.torque_ratio);
         m.torque_cost.push(r.torque_cost);
         for &(j, ratio) in &r.torque_over {
@@ -431,14 +430,13 @@ fn measure_frame(
         slip = slip.max(fc.positions[h.point].distance(h.target));
     }
     let r = balance_residual(model, data, &s.q, &s.qd, &s.qdd, contacts);
-    let (mut tcost, mut tviol, mut torque_ratio) = (0.0, 0, 0.0f64);
+    let (mut tcost, mut torque_ratio) = (0.0, 0.0f64);
     let mut torque_over = vec![];
     for (j, joint) in model.joints.iter().enumerate() {
         if joint.actuated {
             let (tau, effort) = (data.tau[j], joint.limits.effort);
             tcost += tau * tau;
             if tau.abs() > effort * (1.0 + 1e-9) {
-                tviol += 1;
                 torque_over.push((j, tau.abs() / effort));
             }
             if effort.is_finite() && effort > 0.0 {
@@ -467,7 +465,6 @@ fn measure_frame(
         slip,
         limit_violations,
         limit_excess,
-        torque_violations: tviol,
         torque_over,
         torque_ratio,
         torque_cost: tcost,
