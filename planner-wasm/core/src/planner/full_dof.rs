@@ -145,8 +145,9 @@ pub struct FullDofSettings {
     /// and crawl set 1500 (about `slip_weight` × (50 ms)²): their slip fell from 16.5 mm with 36
     /// frames over 2 mm (climb) and 8.1 mm with 17 frames (crawl) to 19.4 mm with 25 and 4.3 mm
     /// with 2, at a worst residual of 0.78 % (climb, 0.67 before) and 1.85 % (crawl, 1.82). The
-    /// worst left are where contacts change (climb's key pose 17 trades three contacts for two
-    /// at once; crawl's frames are its right hand's regrasp). On iron-beam (a captured walk) it
+    /// worst left were where contacts change (climb's key pose 17, since handed over: see
+    /// `schedule::HANDOVER_DISTANCE`; crawl's last frame before both hands let go at key pose
+    /// 19). On iron-beam (a captured walk) it
     /// made phase 3 stall at 109 iterations with a joint over its range, so it is not a default.
     pub hold_velocity_weight: f64,
     /// Collision weight (1/m²). The RB-PRM scenarios whose key poses come from a kinematic
@@ -1180,7 +1181,6 @@ impl<'p, 'a> Objective<'p, 'a> {
 /// output frame).
 pub const MAX_SAMPLES_PER_INTERVAL: usize = 64;
 
-/// Keeps at most `max` of the sorted samples `v`, evenly spread, the first and last included.
 /// Adds `scale · v_p · ∂v_p/∂(q, q̇)` to `w.gq` and `w.gqd` for the velocity `v_p` of the world
 /// point `p` moving with the body of `joint` (`w.data` holds the sample's kinematics and body
 /// velocities). With S_k the motion subspaces on the path to the root and V the body velocities,
@@ -1206,6 +1206,7 @@ fn add_point_velocity_gradient(
     }
 }
 
+/// Keeps at most `max` of the sorted samples `v`, evenly spread, the first and last included.
 fn thin_samples<T: Copy>(v: &mut Vec<T>, max: usize) {
     if v.len() <= max || max < 2 {
         return;

@@ -57,6 +57,9 @@ pub struct FrameMetrics {
     /// The largest |τ_j| / effort_j over the actuated joints with a finite effort limit (1: a
     /// joint at its limit; 0 when no joint has one).
     pub torque_ratio: Vec<f64>,
+    /// The joint (index into `Model::joints`) whose ratio that is (None when no joint has a
+    /// finite effort limit).
+    pub torque_worst_joint: Vec<Option<usize>>,
     /// Σ τ² over actuated joints (N²·m²).
     pub torque_cost: Vec<f64>,
 }
@@ -164,6 +167,7 @@ struct FrameRow {
     /// (joint, |τ| / effort) of each joint over its limit.
     torque_over: Vec<(usize, f64)>,
     torque_ratio: f64,
+    torque_worst_joint: Option<usize>,
     torque_cost: f64,
 }
 
@@ -307,6 +311,7 @@ pub fn measure(
         m.joint_limit_excess.push(r.limit_excess);
         m.torque_limit_violations.push(r.torque_over.len());
         m.torque_ratio.push(r.torque_ratio);
+        m.torque_worst_joint.push(r.torque_worst_joint);
         m.torque_cost.push(r.torque_cost);
         for &(j, ratio) in &r.torque_over {
             by_joint[j].0 += 1;
@@ -430,7 +435,7 @@ fn measure_frame(
         slip = slip.max(fc.positions[h.point].distance(h.target));
     }
     let r = balance_residual(model, data, &s.q, &s.qd, &s.qdd, contacts);
-    let (mut tcost, mut torque_ratio) = (0.0, 0.0f64);
+    let (mut tcost, mut torque_ratio, mut torque_worst_joint) = (0.0, 0.0f64, None);
     let mut torque_over = vec![];
     for (j, joint) in model.joints.iter().enumerate() {
         if joint.actuated {
@@ -439,8 +444,12 @@ fn measure_frame(
             if tau.abs() > effort * (1.0 + 1e-9) {
                 torque_over.push((j, tau.abs() / effort));
             }
-            if effort.is_finite() && effort > 0.0 {
-                torque_ratio = torque_ratio.max(tau.abs() / effort);
+            if effort.is_finite()
+                && effort > 0.0
+                && (torque_worst_joint.is_none() || tau.abs() / effort > torque_ratio)
+            {
+                torque_ratio = tau.abs() / effort;
+                torque_worst_joint = Some(j);
             }
         }
     }
@@ -467,6 +476,7 @@ fn measure_frame(
         limit_excess,
         torque_over,
         torque_ratio,
+        torque_worst_joint,
         torque_cost: tcost,
     };
     (row, fc, placed)
@@ -723,6 +733,7 @@ mod tests {
             }]
         );
         assert!((as_planned.torque_ratio[0] - ratio).abs() < 1e-9 * ratio);
+        assert_eq!(as_planned.torque_worst_joint[0], Some(j));
         assert!(resolved_run.summary.torque_limit_by_joint.is_empty());
         assert!(resolved.torque_ratio[0] <= 1.0 && resolved.torque_ratio[0] > 0.5);
         assert!(

@@ -3,9 +3,7 @@
 
 use serde::Serialize;
 
-use crate::algorithm::{rnea, ContactForce};
 use crate::collision::SelfCollisionPairs;
-use crate::data::Data;
 use crate::model::{Limb, Model};
 use crate::planner::collision_free::{collision_free, CollisionFreeProblem, SegmentReport};
 use crate::planner::control::{Control, Progress};
@@ -461,13 +459,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
             params,
             &final_snap.per_frame.force_residual_pct_weight,
         ));
-        diagnostics.extend(overloaded_rest_poses(
-            model,
-            &schedule.points,
-            &final_snap,
-            &times,
-            n - 1,
-        ));
+        diagnostics.extend(overloaded_rest_poses(model, &final_snap, n - 1));
     }
     diagnostics.extend(regrasps.iter().map(Regrasp::describe));
     diagnostics.extend(schedule.handovers.iter().map(|&(j, leaving, arriving)| {
@@ -983,54 +975,28 @@ fn unbalanced_rest_poses(
 /// The diagnoses of the first and last frames, where the motion is at rest in its first and
 /// last key poses, in which the final motion still needs a joint beyond its effort limit: its
 /// forces are resolved to spare the joints (`ForceSource::Resolved`), so what is left is what
-/// the pose asks of the character's strength (climb's first pose hangs the body on a bent right
-/// elbow at 1.7 × its 75 N·m). `last_pose` is the index of the last key pose.
-fn overloaded_rest_poses(
-    model: &Model,
-    points: &[BodyPoint],
-    snap: &Snapshot,
-    times: &[f64],
-    last_pose: usize,
-) -> Vec<String> {
-    let last = times.len().saturating_sub(1);
+/// the pose asks of the character's strength (climb's first pose hangs the body on its right
+/// arm, the wrist at 1.8 × its 15 N·m). `last_pose` is the index of the last key pose.
+fn overloaded_rest_poses(model: &Model, snap: &Snapshot, last_pose: usize) -> Vec<String> {
+    let pf = &snap.per_frame;
+    let last = pf.torque_ratio.len().saturating_sub(1);
     let ends = if last == 0 {
         vec![(0, 0)]
     } else {
         vec![(0, 0), (last, last_pose)]
     };
-    let mut data = Data::new(model);
     ends.into_iter()
         .filter_map(|(frame, pose)| {
-            if snap.per_frame.torque_limit_violations.get(frame).copied()? == 0 {
+            if pf.torque_limit_violations.get(frame).copied()? == 0 {
                 return None;
             }
-            let s = snap.trajectory.eval(times[frame]);
-            let fc = snap.contacts.get(frame)?;
-            let contacts: Vec<ContactForce> = points
-                .iter()
-                .zip(&fc.forces)
-                .zip(&fc.active)
-                .filter(|(_, &active)| active)
-                .map(|((bp, f), _)| ContactForce {
-                    joint: bp.joint,
-                    point: bp.local,
-                    force: *f,
-                })
-                .collect();
-            let tau = rnea(model, &mut data, &s.q, &s.qd, &s.qdd, &contacts);
-            let (j, ratio) = model
-                .joints
-                .iter()
-                .enumerate()
-                .filter(|(_, jt)| jt.actuated && jt.limits.effort > 0.0)
-                .map(|(j, jt)| (j, tau[j].abs() / jt.limits.effort))
-                .max_by(|a, b| a.1.total_cmp(&b.1))?;
+            let joint = &model.joints[pf.torque_worst_joint.get(frame).copied()??];
             let end = if frame == 0 { "starts" } else { "ends" };
             Some(format!(
                 "key pose {pose}: the motion {end} at rest there, and holding it still needs {} at {:.0} % of its effort limit ({:.0} N·m), with the contact forces chosen to spare the joints: the pose asks more than the character's strength; change that joint's angle, or add a contact that takes its load",
-                model.joints[j].name,
-                100.0 * ratio,
-                model.joints[j].limits.effort
+                joint.name,
+                100.0 * pf.torque_ratio[frame],
+                joint.limits.effort
             ))
         })
         .collect()
