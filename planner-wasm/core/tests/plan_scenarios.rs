@@ -126,6 +126,47 @@ fn pushing_a_box_keeps_both_hands_on_it_and_the_hands_push() {
 /// 25 cm across the floor. Now the hand lets go and takes the hold again (a regrasp, reported),
 /// carried by the other limbs. And every key pose sits on its holds (repair left some 1-3 cm
 /// off, and the hold consolidation now moves the whole body where the limb alone cannot reach).
+/// Climb's RB-PRM file states the left foot of key poses 13 and 14 a few millimetres from the
+/// back of a hold, against the wall the scene leaves out: the foot had to reach behind the hold
+/// and the thigh stayed wedged between two holds after it (45 mm). And moving the whole body
+/// onto a hold at key poses 15 and 16 put the free leg into two others. Now the feet stand on
+/// faces they reach from the front, the moves onto holds push the body out as repair does, and
+/// the plan stays out of the holds.
+#[test]
+fn climbing_feet_stand_on_the_holds_and_the_body_stays_out_of_them() {
+    use poise_core::data::Data;
+    use poise_core::model::Limb;
+    let sc = load("climb");
+    let out = plan(&sc, &sc.spec.params).output;
+    let model = &sc.model;
+    let mut data = Data::new(model);
+    let mut feet = 0;
+    for (i, pose) in out.key_poses.iter().enumerate() {
+        poise_core::algorithm::forward_kinematics(model, &mut data, &pose.q);
+        for c in &pose.contacts {
+            let ee = &model.end_effectors[c.effector];
+            if !matches!(c.limb, Limb::LeftFoot | Limb::RightFoot) {
+                continue;
+            }
+            feet += 1;
+            let hip = data.omi[ee.chain[0]].translation;
+            let centre = c.points.iter().sum::<glam::DVec3>() / c.points.len() as f64;
+            assert!(
+                (hip - centre).dot(c.normal) > 0.1,
+                "key pose {i} {:?}: on a face (normal {}) its hip is behind",
+                c.limb,
+                c.normal
+            );
+        }
+    }
+    assert!(feet >= 30, "{feet} foot holds");
+    let fin = &out.final_.summary;
+    assert!(fin.max_penetration_m < 5e-3, "{fin:?}");
+    assert!(fin.max_self_penetration_m < 5e-3, "{fin:?}");
+    assert!(fin.max_force_residual_pct_weight < 2.0, "{fin:?}");
+    assert!(fin.max_contact_slip_m < 0.01, "{fin:?}");
+}
+
 #[test]
 fn crawling_regrasps_a_hold_no_motion_can_keep_instead_of_sliding_on_it() {
     use poise_core::data::Data;

@@ -269,7 +269,7 @@ fn climb_hands_the_right_foots_hold_to_the_left_foot_at_key_pose_17() {
     for name in ["climb", "crawl", "truck", "walk", "push"] {
         let s = load(name);
         let (poses, _) = repair(&s.model, &s.scene, &s.poses, &s.spec.params.repair).unwrap();
-        let schedule = contact_schedule(&s.model, &poses, &s.spec.params);
+        let schedule = contact_schedule(&s.model, &s.scene, &poses, &s.spec.params);
         let effector = |limb| {
             s.model
                 .end_effectors

@@ -64,9 +64,8 @@ pub fn nearest_surface_point(
 }
 
 /// Appends to `out` (cleared first) the candidate surface points within `max_distance` (m) of
-/// `p`: for a box one per face (the face rectangle's nearest point; faces whose plane `p` is
-/// behind by more than the box's nearest face are left out for a point inside), one per piece
-/// otherwise. Their `signed_distance` is measured to that face or piece alone.
+/// `p`: for a box one per face (the face rectangle's nearest point; for a point inside, the
+/// nearer face of each axis, not the one across the box), one per piece otherwise. Their `signed_distance` is measured to that face or piece alone.
 pub fn surface_candidates(
     scene: &Scene,
     p: DVec3,
@@ -223,7 +222,7 @@ fn cuboid_points(
         for s in [-1.0, 1.0] {
             // Plane height of p over this face (> 0 in front of it).
             let height = s * l[a] - h[a];
-            if inside && height < -gaps[k].max(0.0) - 1e-12 {
+            if inside && height < -gaps[a].max(0.0) - 1e-12 {
                 continue;
             }
             let mut q = l.clamp(-h, h);
@@ -317,12 +316,17 @@ mod tests {
         let front = out.iter().find(|c| c.normal.y > 0.99).unwrap();
         assert!((top.point - DVec3::new(0.0, 0.5, 1.0)).length() < 1e-12);
         assert!((front.point - DVec3::new(0.0, 0.5, 1.0)).length() < 1e-12);
-        // Inside near the top: the top face, not the far bottom face.
-        surface_candidates(&s, DVec3::new(0.0, 0.0, 0.95), 0.2, None, &mut out);
+        // Inside near the top: the top face, not the far bottom face; and the nearer side face
+        // of the other axes, deeper than the top (a caller that cannot use the top takes one).
+        surface_candidates(&s, DVec3::new(0.0, 0.2, 0.95), 0.2, None, &mut out);
         assert!(out
             .iter()
             .any(|c| c.normal.z > 0.99 && (c.signed_distance + 0.05).abs() < 1e-12));
         assert!(!out.iter().any(|c| c.normal.z < -0.99));
+        assert!(out
+            .iter()
+            .any(|c| c.normal.y > 0.99 && (c.signed_distance + 0.3).abs() < 1e-12));
+        assert!(!out.iter().any(|c| c.normal.y < -0.99));
     }
 
     #[test]

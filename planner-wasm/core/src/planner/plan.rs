@@ -263,7 +263,8 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         }
     }
     let params = input.params;
-    let (consolidated, snapped, realigned, stuck) = consolidate_holds(model, input.poses, params);
+    let (consolidated, snapped, realigned, stuck) =
+        consolidate_holds(model, input.scene, input.poses, params);
     let input = &PlanInput {
         poses: &consolidated,
         ..*input
@@ -620,10 +621,11 @@ const BRANCH_GAIN: f64 = 0.7;
 /// consistent first, as `plan` does).
 pub fn contact_schedule(
     model: &Model,
+    scene: &Scene,
     poses: &[RepairedPose],
     params: &PlanParams,
 ) -> ContactSchedule {
-    let (consolidated, _, _, stuck) = consolidate_holds(model, poses, params);
+    let (consolidated, _, _, stuck) = consolidate_holds(model, scene, poses, params);
     schedule_of(model, &consolidated, &stuck, params)
 }
 
@@ -653,6 +655,7 @@ fn schedule_of(
 #[allow(clippy::type_complexity)]
 fn consolidate_holds(
     model: &Model,
+    scene: &Scene,
     poses: &[RepairedPose],
     params: &PlanParams,
 ) -> (
@@ -696,7 +699,14 @@ fn consolidate_holds(
             cur.normal = normal;
         }
         if !moved_limbs.is_empty() {
-            if let Some(r) = onto_holds(model, &out[j].q, &out[j].contacts, &moved_limbs, params) {
+            if let Some(r) = onto_holds(
+                model,
+                scene,
+                &out[j].q,
+                &out[j].contacts,
+                &moved_limbs,
+                params,
+            ) {
                 out[j].q = r.q;
             }
         }
@@ -723,7 +733,7 @@ fn consolidate_holds(
             let mut contacts = out[j].contacts.clone();
             contacts[c].points = prev.points.clone();
             contacts[c].normal = prev.normal;
-            if let Some(r) = onto_holds(model, &out[j].q, &contacts, &[effector], params)
+            if let Some(r) = onto_holds(model, scene, &out[j].q, &contacts, &[effector], params)
                 .filter(|r| r.max_point_error <= params.repair.contact_tolerance)
             {
                 snapped.push((j, limb, moved));
@@ -762,8 +772,54 @@ fn consolidate_holds(
 /// `contacts`, only their own chains moving, so the other contacts stay where they are. Where
 /// that falls short of `RepairParams::contact_tolerance` (climb's pose 13: the right hand stayed
 /// 9 cm off; crawl's poses 21-24: the right foot 1 cm), the whole body moves, every contact a
-/// goal. Returns whichever of the two solutions is nearer its goals (`None`: neither solved).
+/// goal. Takes whichever of the two solutions is nearer its goals (`None`: neither solved), and
+/// then pushes the body out of `scene` as repair does (`repair::push_out`: the capsules of the
+/// limbs in contact left out), when that keeps the contacts: a whole-body move onto a hold
+/// must not put a free leg into another (climb's poses 15 and 16).
 fn onto_holds(
+    model: &Model,
+    scene: &Scene,
+    q: &[f64],
+    contacts: &[crate::planner::problem::ContactTarget],
+    effectors: &[usize],
+    params: &PlanParams,
+) -> Option<crate::planner::ik::IkResult> {
+    let mut r = onto_holds_unpushed(model, q, contacts, effectors, params)?;
+    let mut problem = crate::planner::ik::IkProblem::new(model, q);
+    problem.regularization = PROJECTION_REGULARIZATION;
+    problem.points = contacts
+        .iter()
+        .flat_map(|c| {
+            crate::planner::repair::patch_goals(
+                model,
+                c.effector,
+                &c.points,
+                params.repair.contact_weight,
+            )
+        })
+        .collect();
+    let mut skip = vec![false; model.capsules.len()];
+    for c in contacts {
+        crate::planner::repair::skip_contact_capsules(model, c.effector, &mut skip);
+    }
+    let pushed = crate::planner::repair::push_out(
+        &mut problem,
+        scene,
+        &r.q,
+        &skip,
+        &params.repair,
+        &params.repair.ik,
+    );
+    if let Ok(Some(p)) = pushed {
+        if p.max_point_error <= params.repair.contact_tolerance.max(r.max_point_error) {
+            r = p;
+        }
+    }
+    Some(r)
+}
+
+/// `onto_holds` without the push-out.
+fn onto_holds_unpushed(
     model: &Model,
     q: &[f64],
     contacts: &[crate::planner::problem::ContactTarget],
@@ -1049,8 +1105,12 @@ mod tests {
             q,
             contacts: vec![contact.clone()],
         });
-        let (out, snapped, realigned, stuck) =
-            consolidate_holds(&model, &poses, &PlanParams::default());
+        let (out, snapped, realigned, stuck) = consolidate_holds(
+            &model,
+            &crate::scene::SceneBuilder::new().build().unwrap(),
+            &poses,
+            &PlanParams::default(),
+        );
         assert!(stuck.is_empty(), "{stuck:?}");
         assert!(snapped.is_empty(), "the hold is the same: {snapped:?}");
         assert_eq!(realigned.len(), 1, "{realigned:?}");
@@ -1158,7 +1218,12 @@ mod tests {
                 contacts: vec![contact(&turned)],
             },
         ];
-        let (out, snapped, _, stuck) = consolidate_holds(&model, &poses, &params);
+        let (out, snapped, _, stuck) = consolidate_holds(
+            &model,
+            &crate::scene::SceneBuilder::new().build().unwrap(),
+            &poses,
+            &params,
+        );
         assert!(stuck.is_empty(), "{stuck:?}");
         assert_eq!(snapped.len(), 1, "{snapped:?}");
         let (pose, limb, by) = snapped[0];

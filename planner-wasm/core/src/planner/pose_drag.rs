@@ -128,7 +128,7 @@ pub fn drag(
         (DragHandle::Limb(limb), Some(d)) => {
             let fk = patch_fk(model, &data, d);
             if active.contains(&limb) {
-                surface = choose_surface(scene, target, fk.normal, settings, &mut Vec::new());
+                surface = choose_surface(scene, target, &fk, settings, &mut Vec::new());
             }
             let (centre, rot) = match surface {
                 Some(s) => (s.point, DQuat::from_rotation_arc(fk.normal, -s.normal)),

@@ -13,8 +13,11 @@
 //!    of its patch (forward kinematics) is within `detect_distance` of a surface and the patch
 //!    faces it (`detect_min_cos`). The target surface point is the nearest surface point to the
 //!    stated position, or to the patch centre for a detected contact; among faces within
-//!    `face_tolerance` of the nearest, the one whose normal best opposes the patch normal wins,
-//!    and faces buried inside another solid are skipped. A contact whose patch centre is farther
+//!    `face_tolerance` of the nearest, the one whose normal best opposes the patch normal wins;
+//!    faces buried inside another solid are skipped, and so, for a foot, are faces of a solid
+//!    whose plane the hip is behind (a sole pushes from a face's outside: climb's RB-PRM file
+//!    states a foot millimetres from the back of a hold, where the wall would be), unless that
+//!    leaves no face within `max_contact_move`. A contact whose patch centre is farther
 //!    than `max_contact_move` from its target is dropped (with a note), unless that leaves the
 //!    pose without any contact, in which case the nearest such contact is kept (with a note).
 //! 3. **Patch targets.** The patch is rotated by the smallest rotation that makes its normal
@@ -44,9 +47,9 @@ use crate::collision::{CapsuleSceneQuery, WorldCapsule};
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::{JointKind, Limb, Model};
-use crate::planner::ik::{solve_ik, IkProblem, IkSettings, PenetrationGoal, PointGoal};
+use crate::planner::ik::{solve_ik, IkProblem, IkResult, IkSettings, PenetrationGoal, PointGoal};
 use crate::planner::problem::{ContactRepair, ContactTarget, KeyPose, PoseRepair, RepairedPose};
-use crate::scene::Scene;
+use crate::scene::{PieceShape, Scene};
 
 /// Settings of [`repair`]. Distances in metres. Serialised with defaults for missing fields.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -186,6 +189,10 @@ pub(crate) struct PatchFk {
     pub centre: DVec3,
     /// The patch's outward normal (towards the surface it touches; unit, world).
     pub normal: DVec3,
+    /// For a foot, its hip: the origin of the first joint of the leg's chain (world, m). A
+    /// sole pushes on a face from the face's outside, so a face the hip is behind is one the
+    /// foot cannot stand on. None for a hand, which may hang over a hold's edge.
+    pub hip: Option<DVec3>,
 }
 
 pub(crate) fn patch_fk(model: &Model, data: &Data, effector: usize) -> PatchFk {
@@ -200,29 +207,50 @@ pub(crate) fn patch_fk(model: &Model, data: &Data, effector: usize) -> PatchFk {
     let normal = (t.matrix3 * e.normal)
         .try_normalize()
         .unwrap_or(DVec3::NEG_Z);
+    let hip = matches!(e.limb, Limb::LeftFoot | Limb::RightFoot)
+        .then(|| e.chain.first())
+        .flatten()
+        .map(|&j| data.omi[j].translation);
     PatchFk {
         points,
         centre,
         normal,
+        hip,
     }
 }
 
-/// The surface point to put a patch on, near `p`: nearest face, preferring (within
-/// `face_tolerance`) the face whose normal best opposes `patch_normal`; buried faces skipped.
+/// The surface point to put the patch `fk` on, near `p`: nearest face, preferring (within
+/// `face_tolerance`) the face whose normal best opposes the patch normal. Buried faces are
+/// skipped, and for a foot so are the faces of solids whose plane its hip is behind (the back of
+/// a climbing hold, against the wall the scene leaves out), unless that leaves no face within
+/// `max_contact_move` of `p`.
 pub(crate) fn choose_surface(
     scene: &Scene,
     p: DVec3,
-    patch_normal: DVec3,
+    fk: &PatchFk,
     s: &RepairSettings,
     buf: &mut Vec<SurfacePoint>,
 ) -> Option<SurfacePoint> {
-    let hint = -patch_normal;
+    let hint = -fk.normal;
     surface_candidates(scene, p, s.search_radius, Some(hint), buf);
     buf.retain(|c| {
         // A face whose outside is inside another solid is not a surface.
         nearest_surface_point(scene, c.point + c.normal * 1e-4, 1e-3, Some(c.normal))
             .is_none_or(|o| o.signed_distance > -5e-5)
     });
+    if let Some(hip) = fk.hip {
+        // Only a solid's face has an outside; an open surface's side is the hint's choice.
+        let in_front = |c: &SurfacePoint| {
+            matches!(scene.pieces()[c.piece].shape, PieceShape::Mesh(_))
+                || (hip - c.point).dot(c.normal) > 0.0
+        };
+        if buf
+            .iter()
+            .any(|c| in_front(c) && (p - c.point).length() <= s.max_contact_move)
+        {
+            buf.retain(in_front);
+        }
+    }
     let dist = |c: &SurfacePoint| (p - c.point).length();
     let d0 = buf.iter().map(dist).fold(f64::INFINITY, f64::min);
     buf.iter()
@@ -353,6 +381,37 @@ fn penetration(
         .fold(0.0, f64::max)
 }
 
+/// Stage 2 of the IK: when `settings.push_out` is on and a capsule not marked in `skip` is
+/// deeper in the scene than `penetration_margin` at `q`, solves `problem` again from `q` with
+/// the push-out goal added (weight `penetration_weight`). `None` when nothing needs pushing;
+/// otherwise the solution, which the caller keeps only if it still meets the contacts.
+pub(crate) fn push_out<'a>(
+    problem: &mut IkProblem<'a>,
+    scene: &'a Scene,
+    q: &[f64],
+    skip: &[bool],
+    settings: &RepairSettings,
+    ik: &IkSettings,
+) -> Result<Option<IkResult>> {
+    if !settings.push_out {
+        return Ok(None);
+    }
+    let model = problem.model;
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q);
+    let mut query = CapsuleSceneQuery::new();
+    if penetration(model, &data, scene, skip, &mut query) <= settings.penetration_margin {
+        return Ok(None);
+    }
+    problem.penetration = Some(PenetrationGoal {
+        scene,
+        skip: skip.to_vec(),
+        margin: settings.penetration_margin,
+        weight: settings.penetration_weight,
+    });
+    solve_ik(problem, q, ik).map(Some)
+}
+
 /// Repairs the key poses (see the module documentation). Returns one `RepairedPose` and one
 /// `PoseRepair` per input pose, in order.
 pub fn repair(
@@ -455,12 +514,12 @@ pub fn repair(
             }
             // Target surface point.
             let from = position.unwrap_or(fk.centre);
-            let mut target = choose_surface(scene, from, fk.normal, settings, &mut buf);
+            let mut target = choose_surface(scene, from, &fk, settings, &mut buf);
             if let (Some(pos), Some(t)) = (position, target.as_ref()) {
                 d.stated_to_surface = Some((pos - t.point).length());
             }
             if target.is_none() && position.is_some() {
-                target = choose_surface(scene, fk.centre, fk.normal, settings, &mut buf);
+                target = choose_surface(scene, fk.centre, &fk, settings, &mut buf);
                 if target.is_some() {
                     d.note = Some(format!(
                         "{tag}: no surface within {} m of the stated position; using the surface nearest the limb",
@@ -563,25 +622,17 @@ pub fn repair(
             contact_err = res.max_point_error;
             q_rep = res.q;
         }
-        if settings.push_out {
-            forward_kinematics(model, &mut data, &q_rep);
-            if penetration(model, &data, scene, &skip, &mut query) > settings.penetration_margin {
-                problem.penetration = Some(PenetrationGoal {
-                    scene,
-                    skip: skip.clone(),
-                    margin: settings.penetration_margin,
-                    weight: settings.penetration_weight,
-                });
-                let res = solve_ik(&problem, &q_rep, &ik_settings).map_err(ik_err)?;
-                iterations += res.iterations;
-                if res.max_point_error <= settings.contact_tolerance.max(contact_err) {
-                    q_rep = res.q;
-                } else {
-                    warnings.push(format!(
-                        "pose {pi}: pushing the body out of the scene would move a contact {:.1} mm off; kept the contacts",
-                        res.max_point_error * 1e3
-                    ));
-                }
+        if let Some(res) =
+            push_out(&mut problem, scene, &q_rep, &skip, settings, &ik_settings).map_err(ik_err)?
+        {
+            iterations += res.iterations;
+            if res.max_point_error <= settings.contact_tolerance.max(contact_err) {
+                q_rep = res.q;
+            } else {
+                warnings.push(format!(
+                    "pose {pi}: pushing the body out of the scene would move a contact {:.1} mm off; kept the contacts",
+                    res.max_point_error * 1e3
+                ));
             }
         }
         forward_kinematics(model, &mut data, &q_rep);
