@@ -121,6 +121,11 @@ test('Plan walk runs to the end: 64 frames, three snapshots, metrics, progress p
   const later = await shot(page);
   await page.screenshot({ path: testInfo.outputPath('walk-frame40.png') });
   expect(changedFraction(first, later, view), 'frame 40 differs from frame 0').toBeGreaterThan(0.002);
+  // the joint torque plot names the frame's most loaded joint, as the planner measured it
+  const worst: number = plan.report.per_frame.final.torque_worst_joint[40];
+  const names = await poise(page).get<string[]>('player.character.jointNames');
+  await expect(page.locator('.plot[data-plot="torque"] .plot-readout'))
+    .toHaveText(`${names[worst]} ${Math.round(plan.report.per_frame.final.torque_ratio[40] * 100)} %`);
   for (const id of ['forces', 'com', 'contacts', 'ghosts']) {
     await page.evaluate((i) => (window as any).poise.player.setOverlay(i, false), id);
     const off = await shot(page);

@@ -65,6 +65,9 @@ describe('support polygon of a frame and plotted series', () => {
     expect(s.torquePct).toEqual([null, null, null, null, null]);
     const rated = motionSeries({ ...m, metrics: { ...m.metrics, torqueRatio: Float64Array.from([0.5, 1.25, 0, 0, 0]), contactLimbPenetration: Float64Array.from([0.003, 0, 0, 0, 0]) } }, c);
     expect(rated.torquePct.slice(0, 2)).toEqual([50, 125]);
+    expect(s.torqueJoint).toEqual([null, null, null, null, null]);
+    const named = motionSeries({ ...m, metrics: { ...m.metrics, torqueRatio: Float64Array.from([0.5, 1.25, 0, 0, 0]), torqueWorstJoint: Float64Array.from([0, -1, 0, -1, -1]) } }, c);
+    expect(named.torqueJoint.slice(0, 3)).toEqual(['base', null, 'base']);
     expect(rated.contactLimbPenetrationMm[0]).toBeCloseTo(3, 12);
     const sum = motionSummary(m);
     expect(sum.duration).toBeCloseTo(0.4, 12);

@@ -79,6 +79,11 @@ export interface FrameMetrics {
    * from before it was measured.
    */
   torqueRatio?: Float64Array;
+  /**
+   * The joint of `torqueRatio`: its index in `CharacterInfo.jointNames`, −1 where no joint has an
+   * effort limit; absent in motion files from before it was measured.
+   */
+  torqueWorstJoint?: Float64Array;
 }
 
 /** A sampled motion: `frames` frames at times `t`. */

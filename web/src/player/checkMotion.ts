@@ -22,7 +22,7 @@ export function checkMotion(m: Motion, c: CharacterInfo): void {
     ['metrics.forceResidualPct', m.metrics.forceResidualPct, F], ['metrics.momentResidual', m.metrics.momentResidual, F],
     ['metrics.torqueCost', m.metrics.torqueCost, F],
   ];
-  for (const key of ['contactLimbPenetration', 'torqueRatio'] as const) {
+  for (const key of ['contactLimbPenetration', 'torqueRatio', 'torqueWorstJoint'] as const) {
     if (m.metrics[key] !== undefined) sizes.push([`metrics.${key}`, m.metrics[key], F]);
   }
   for (const [name, a, n] of sizes) {
@@ -31,4 +31,7 @@ export function checkMotion(m: Motion, c: CharacterInfo): void {
   for (let i = 1; i < F; i++) {
     if (!(m.t[i] > m.t[i - 1])) throw new Error(`motion.t must increase: t[${i}] = ${m.t[i]} after ${m.t[i - 1]}`);
   }
+  m.metrics.torqueWorstJoint?.forEach((j, f) => {
+    if (!Number.isInteger(j) || j < -1 || j >= nv) throw new Error(`motion.metrics.torqueWorstJoint[${f}] = ${j} is not a joint (nv = ${nv}) or −1`);
+  });
 }

@@ -36,8 +36,10 @@ describe('readMotionFile', () => {
     const raw = walk();
     raw.motion.metrics.torqueRatio = Array.from({ length: 64 }, (_, f) => f / 100);
     raw.motion.metrics.contactLimbPenetration = new Array(64).fill(0.002);
+    raw.motion.metrics.torqueWorstJoint = new Array(64).fill(12);
     const m = readMotionFile(raw).motion.metrics;
     expect(m.torqueRatio![63]).toBe(0.63);
+    expect(m.torqueWorstJoint![0]).toBe(12);
     expect(m.contactLimbPenetration![0]).toBe(0.002);
   });
 
@@ -63,6 +65,10 @@ describe('readMotionFile', () => {
     const ratio = walk();
     ratio.motion.metrics.torqueRatio = [0.5];
     expect(() => readMotionFile(ratio)).toThrow('motion.metrics.torqueRatio has 1 values, expected 64');
+    const joint = walk();
+    joint.motion.metrics.torqueWorstJoint = new Array(64).fill(-1);
+    joint.motion.metrics.torqueWorstJoint[7] = 66;
+    expect(() => readMotionFile(joint)).toThrow('motion.metrics.torqueWorstJoint[7] = 66 is not a joint (nv = 66) or −1');
     const tri = walk();
     tri.scene = { positions: [0, 0, 0], indices: [0, 0, 1], groundZ: null };
     expect(() => readMotionFile(tri)).toThrow('scene.indices[2] = 1 is not a vertex (1 vertices)');

@@ -139,7 +139,7 @@ export function readMotionFile(json: unknown): PlayableMotion {
     torqueCost: f64(met, 'torqueCost', 'motion.metrics.'),
   };
   // Measured since 2026-12-18; older files play without them.
-  for (const key of ['contactLimbPenetration', 'torqueRatio'] as const) {
+  for (const key of ['contactLimbPenetration', 'torqueRatio', 'torqueWorstJoint'] as const) {
     if (key in met) metrics[key] = f64(met, key, 'motion.metrics.');
   }
   const motion: Motion = {

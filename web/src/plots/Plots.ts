@@ -13,6 +13,8 @@ interface ChartSpec {
   title: string;
   unit: string;
   series: { label: string; stroke: string; dash?: number[]; values: (s: MotionSeries) => (number | null)[] }[];
+  /** What the caption says about frame `f` under the cursor, if anything. */
+  readout?: (s: MotionSeries, f: number) => string;
 }
 
 const SPECS: ChartSpec[] = [
@@ -30,6 +32,10 @@ const SPECS: ChartSpec[] = [
       { label: 'worst joint', stroke: '#4a5a6c', values: (s) => s.torquePct },
       { label: 'limit', stroke: '#d93a3a', dash: [4, 4], values: (s) => s.t.map(() => 100) },
     ],
+    readout: (s, f) => {
+      const joint = s.torqueJoint[f], pct = s.torquePct[f];
+      return joint && pct !== null ? `${joint} ${Math.round(pct)} %` : '';
+    },
   },
   {
     id: 'penetration', title: 'Penetration', unit: 'mm', series: [
@@ -50,8 +56,21 @@ export function compact(v: number): string {
   return String(+v.toPrecision(3));
 }
 
+/** The index of the time in increasing `t` nearest to `x`. */
+export function nearestFrame(t: readonly number[], x: number): number {
+  let lo = 0, hi = t.length - 1;
+  while (hi - lo > 1) {
+    const mid = (lo + hi) >> 1;
+    if (t[mid] <= x) lo = mid; else hi = mid;
+  }
+  return hi > lo && Math.abs(t[hi] - x) < Math.abs(x - t[lo]) ? hi : lo;
+}
+
 export class Plots {
-  private charts: { plot: uPlot; cursor: HTMLDivElement; cell: HTMLElement }[] = [];
+  private charts: { plot: uPlot; cursor: HTMLDivElement; cell: HTMLElement; readout?: () => void }[] = [];
+  private series: MotionSeries | null = null;
+  /** The frame under the cursor (nearest to the clock's time). */
+  private frame = 0;
   private readonly empty: HTMLElement;
   private readonly resizeObserver: ResizeObserver;
   private time = 0;
@@ -72,8 +91,10 @@ export class Plots {
   setMotion(m: Motion | null, c: CharacterInfo | null) {
     this.destroyCharts();
     this.empty.hidden = !!m;
+    this.series = null;
     if (!m || !c) return;
     const s = motionSeries(m, c);
+    this.series = s;
     for (const spec of SPECS) {
       const cell = document.createElement('figure');
       cell.className = 'plot';
@@ -96,6 +117,14 @@ export class Plots {
           caption.append(key);
         }
       }
+      let readout: (() => void) | undefined;
+      if (spec.readout) {
+        const text = document.createElement('span');
+        text.className = 'plot-readout';
+        caption.append(text);
+        const say = spec.readout;
+        readout = () => { text.textContent = say(s, this.frame); };
+      }
       cell.append(caption);
       this.container.append(cell);
       const { width, height } = this.cellSize(cell);
@@ -114,7 +143,7 @@ export class Plots {
         const t = plot.posToVal(e.offsetX, 'x');
         if (Number.isFinite(t)) this.onSeek(t);
       });
-      this.charts.push({ plot, cursor, cell });
+      this.charts.push({ plot, cursor, cell, readout });
     }
     this.setTime(this.time);
   }
@@ -122,9 +151,11 @@ export class Plots {
   /** Moves every chart's cursor line to time `t` (s). */
   setTime(t: number) {
     this.time = t;
-    for (const { plot, cursor } of this.charts) {
+    if (this.series) this.frame = nearestFrame(this.series.t, t);
+    for (const { plot, cursor, readout } of this.charts) {
       const x = plot.valToPos(t, 'x');
       cursor.style.transform = `translateX(${Math.round(x)}px)`;
+      readout?.();
     }
   }
 

@@ -1,7 +1,7 @@
 /**
  * The plotted series of a motion, per frame, in display units: balance residual (% body weight),
  * normal contact force per limb (N, Σ f·n over the limb's points), the worst joint torque (% of
- * its effort limit), penetration into the scene, of the hands and feet in contact, and
+ * its effort limit) and which joint it is, penetration into the scene, of the hands and feet in contact, and
  * self-penetration (mm). A series the motion does not hold (an older file) is all null.
  */
 import type { CharacterInfo, ContactPointInfo, Motion } from '../planner/motion';
@@ -17,6 +17,8 @@ export interface MotionSeries {
   normalForce: Record<LimbName, number[]>;
   /** The largest |τ| / effort of a joint, % (100: at its limit). */
   torquePct: (number | null)[];
+  /** The name of that joint, null where none has a limit or the motion does not say. */
+  torqueJoint: (string | null)[];
   penetrationMm: number[];
   contactLimbPenetrationMm: (number | null)[];
   selfPenetrationMm: number[];
@@ -38,6 +40,7 @@ export function motionSeries(m: Motion, c: CharacterInfo): MotionSeries {
     residualPct: Array.from(m.metrics.forceResidualPct),
     normalForce,
     torquePct: optional(m.metrics.torqueRatio, m.frames, 100),
+    torqueJoint: Array.from({ length: m.frames }, (_, f) => c.jointNames[m.metrics.torqueWorstJoint?.[f] ?? -1] ?? null),
     penetrationMm: Array.from(m.metrics.penetration, (x) => x * 1000),
     contactLimbPenetrationMm: optional(m.metrics.contactLimbPenetration, m.frames, 1000),
     selfPenetrationMm: Array.from(m.metrics.selfPenetration, (x) => x * 1000),

@@ -8,7 +8,8 @@
 //! shows) and `motion`: the `Motion` of `motion.ts` (`frames`, `t`, `q`, `com`,
 //! `contactPositions`, `contactForces`, `contactActive`, `friction`, `contactNormals`,
 //! `metrics.{penetration, contactLimbPenetration, selfPenetration, forceResidualPct,
-//! momentResidual, torqueCost, torqueRatio}`)
+//! momentResidual, torqueCost, torqueRatio, torqueWorstJoint}`: the last the index in
+//! `jointNames` of the joint of `torqueRatio`, −1 where none has a limit)
 //! except that `bodyPoses` holds only the bodies listed in `motion.bodies` (those that carry a
 //! capsule, increasing): frames × bodies × 7 (position m, quaternion x, y, z, w).
 //!
@@ -42,6 +43,8 @@ pub mod decimals {
     pub const DEPTH: i32 = 6;
     /// Residuals (% body weight, N·m) and torque ratios.
     pub const RESIDUAL: i32 = 4;
+    /// Indices (a frame's most loaded joint).
+    pub const INDEX: i32 = 0;
 }
 
 /// `x` rounded to `d` decimals, as a JSON number (an integer when it is one; no "-0").
@@ -83,6 +86,7 @@ pub fn motion_json(scenario: &str, model: &Model, scene: &Scene, m: &MotionArray
         let d = match key {
             "penetration" | "contactLimbPenetration" | "selfPenetration" => DEPTH,
             "torqueCost" => FORCE,
+            "torqueWorstJoint" => INDEX,
             _ => RESIDUAL,
         };
         metrics.insert(key.into(), nums(v, d));

@@ -85,6 +85,9 @@ pub struct MotionMetrics {
     pub torque_cost: Vec<f64>,
     /// The largest |τ| / effort limit of a joint (1: at its limit).
     pub torque_ratio: Vec<f64>,
+    /// The joint of `torque_ratio`: its index in the model (the character's `jointNames`), −1
+    /// where no joint has an effort limit.
+    pub torque_worst_joint: Vec<f64>,
 }
 
 impl MotionMetrics {
@@ -99,6 +102,7 @@ impl MotionMetrics {
             moment_residual: z.clone(),
             torque_cost: z.clone(),
             torque_ratio: z,
+            torque_worst_joint: vec![-1.0; frames],
         }
     }
 
@@ -112,11 +116,16 @@ impl MotionMetrics {
             moment_residual: pf.moment_residual_nm.clone(),
             torque_cost: pf.torque_cost.clone(),
             torque_ratio: pf.torque_ratio.clone(),
+            torque_worst_joint: pf
+                .torque_worst_joint
+                .iter()
+                .map(|j| j.map_or(-1.0, |j| j as f64))
+                .collect(),
         }
     }
 
     /// Each series with its name in the viewer's `FrameMetrics` (and motion.json).
-    pub fn named(&self) -> [(&'static str, &[f64]); 7] {
+    pub fn named(&self) -> [(&'static str, &[f64]); 8] {
         [
             ("penetration", &self.penetration),
             ("contactLimbPenetration", &self.contact_limb_penetration),
@@ -125,6 +134,7 @@ impl MotionMetrics {
             ("momentResidual", &self.moment_residual),
             ("torqueCost", &self.torque_cost),
             ("torqueRatio", &self.torque_ratio),
+            ("torqueWorstJoint", &self.torque_worst_joint),
         ]
     }
 }
