@@ -784,48 +784,6 @@ fn onto_holds(
     effectors: &[usize],
     params: &PlanParams,
 ) -> Option<crate::planner::ik::IkResult> {
-    let mut r = onto_holds_unpushed(model, q, contacts, effectors, params)?;
-    let mut problem = crate::planner::ik::IkProblem::new(model, q);
-    problem.regularization = PROJECTION_REGULARIZATION;
-    problem.points = contacts
-        .iter()
-        .flat_map(|c| {
-            crate::planner::repair::patch_goals(
-                model,
-                c.effector,
-                &c.points,
-                params.repair.contact_weight,
-            )
-        })
-        .collect();
-    let mut skip = vec![false; model.capsules.len()];
-    for c in contacts {
-        crate::planner::repair::skip_contact_capsules(model, c.effector, &mut skip);
-    }
-    let pushed = crate::planner::repair::push_out(
-        &mut problem,
-        scene,
-        &r.q,
-        &skip,
-        &params.repair,
-        &params.repair.ik,
-    );
-    if let Ok(Some(p)) = pushed {
-        if p.max_point_error <= params.repair.contact_tolerance.max(r.max_point_error) {
-            r = p;
-        }
-    }
-    Some(r)
-}
-
-/// `onto_holds` without the push-out.
-fn onto_holds_unpushed(
-    model: &Model,
-    q: &[f64],
-    contacts: &[crate::planner::problem::ContactTarget],
-    effectors: &[usize],
-    params: &PlanParams,
-) -> Option<crate::planner::ik::IkResult> {
     use crate::planner::ik::{solve_ik, IkProblem};
     let goals = |moving: &dyn Fn(usize) -> bool| {
         contacts
@@ -851,22 +809,40 @@ fn onto_holds_unpushed(
         }
     }
     let limb_only = solve_ik(&problem, q, &params.repair.ik).ok();
-    if limb_only
+    problem.points = goals(&|_| true);
+    problem.free = vec![true; model.nv()];
+    let solved = if limb_only
         .as_ref()
         .is_some_and(|r| r.max_point_error <= params.repair.contact_tolerance)
     {
-        return limb_only;
+        limb_only
+    } else {
+        let whole = solve_ik(&problem, q, &params.repair.ik).ok();
+        match (whole, limb_only) {
+            (Some(w), Some(l)) => Some(if w.max_point_error < l.max_point_error {
+                w
+            } else {
+                l
+            }),
+            (w, l) => w.or(l),
+        }
+    }?;
+    let mut skip = vec![false; model.capsules.len()];
+    for c in contacts {
+        crate::planner::repair::skip_contact_capsules(model, c.effector, &mut skip);
     }
-    problem.points = goals(&|_| true);
-    problem.free = vec![true; model.nv()];
-    let whole = solve_ik(&problem, q, &params.repair.ik).ok();
-    match (whole, limb_only) {
-        (Some(w), Some(l)) => Some(if w.max_point_error < l.max_point_error {
-            w
-        } else {
-            l
-        }),
-        (w, l) => w.or(l),
+    let tolerance = params.repair.contact_tolerance.max(solved.max_point_error);
+    let pushed = crate::planner::repair::push_out(
+        &mut problem,
+        scene,
+        &solved.q,
+        &skip,
+        &params.repair,
+        &params.repair.ik,
+    );
+    match pushed {
+        Ok(Some(p)) if p.max_point_error <= tolerance => Some(p),
+        _ => Some(solved),
     }
 }
 
