@@ -131,7 +131,8 @@ fn pushing_a_box_keeps_both_hands_on_it_and_the_hands_push() {
 /// and the thigh stayed wedged between two holds after it (45 mm). And moving the whole body
 /// onto a hold at key poses 15 and 16 put the free leg into two others. Now the feet stand on
 /// faces they reach from the front, the moves onto holds push the body out as repair does, and
-/// the plan stays out of the holds.
+/// the plan stays out of the holds; a hand or foot touching down or lifting off goes no deeper
+/// into its hold than the scenario's `contact_limb_allowance` (30 mm) and a little.
 #[test]
 fn climbing_feet_stand_on_the_holds_and_the_body_stays_out_of_them() {
     use poise_core::data::Data;
@@ -165,6 +166,8 @@ fn climbing_feet_stand_on_the_holds_and_the_body_stays_out_of_them() {
     assert!(fin.max_self_penetration_m < 5e-3, "{fin:?}");
     assert!(fin.max_force_residual_pct_weight < 2.0, "{fin:?}");
     assert!(fin.max_contact_slip_m < 0.01, "{fin:?}");
+    assert_eq!(sc.spec.params.full_dof.contact_limb_allowance, Some(0.03));
+    assert!(fin.max_contact_limb_penetration_m < 0.035, "{fin:?}");
 }
 
 #[test]

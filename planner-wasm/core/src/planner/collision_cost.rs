@@ -53,12 +53,17 @@ pub struct CollisionCost<'a> {
     pub margin: f64,
     /// Weight of the self-collision terms relative to the scene terms.
     pub self_weight: f64,
+    /// Depth (m, ≥ 0) the capsules `skip_scene` marks may reach before they cost anything
+    /// (infinite: they never do): their scene terms are max(0, depth − allowance)², left out of
+    /// `CollisionReport::scene_penetration`.
+    pub skipped_allowance: f64,
 }
 
 impl CollisionCost<'_> {
     /// Evaluates the cost at the configuration whose forward kinematics is in `data`
     /// (`forward_kinematics` must have run). Capsules with `skip_scene[i]` set (those of limbs in
-    /// active contact, which touch the scene by design) are left out of the scene terms.
+    /// active contact, which touch the scene by design) are left out of the scene terms, or
+    /// cost only beyond `skipped_allowance`.
     /// When `grad` is given (length nv), `scale · ∂C/∂q` is added to it.
     pub fn evaluate(
         &self,
@@ -73,7 +78,7 @@ impl CollisionCost<'_> {
             report.cost += t.weight * t.gap * t.gap;
             if t.other.is_some() {
                 report.self_penetration = report.self_penetration.max(t.depth);
-            } else {
+            } else if !t.allowed {
                 report.scene_penetration = report.scene_penetration.max(t.depth);
             }
             if let Some((g, scale)) = grad.as_mut() {
@@ -146,16 +151,23 @@ impl CollisionCost<'_> {
                 .map(|c| WorldCapsule::of_body(c, data)),
         );
         for (i, cap) in ws.capsules.iter().enumerate() {
-            if skip_scene.get(i).copied().unwrap_or(false) {
-                continue;
-            }
+            let allowed = skip_scene.get(i).copied().unwrap_or(false);
+            let margin = if allowed {
+                if !self.skipped_allowance.is_finite() {
+                    continue;
+                }
+                -self.skipped_allowance
+            } else {
+                self.margin
+            };
             ws.query
-                .contacts(self.scene, cap, self.margin, &mut ws.scene_contacts);
+                .contacts(self.scene, cap, margin.max(0.0), &mut ws.scene_contacts);
             for c in &ws.scene_contacts {
-                let gap = self.margin - c.signed_distance;
+                let gap = margin - c.signed_distance;
                 if gap > 0.0 {
                     f(&Term {
                         gap,
+                        allowed,
                         weight: 1.0,
                         depth: c.depth,
                         joint: model.capsules[i].joint,
@@ -173,6 +185,7 @@ impl CollisionCost<'_> {
             if gap > 0.0 {
                 f(&Term {
                     gap,
+                    allowed: false,
                     weight: self.self_weight,
                     depth: c.depth,
                     joint: model.capsules[sc.i].joint,
@@ -190,6 +203,8 @@ impl CollisionCost<'_> {
 struct Term {
     /// Margin minus signed distance (m, > 0).
     gap: f64,
+    /// A capsule `skip_scene` marks, deeper than the allowance.
+    allowed: bool,
     weight: f64,
     /// Penetration depth (m, ≥ 0; margin not included).
     depth: f64,
@@ -237,52 +252,71 @@ mod tests {
 
     #[test]
     fn gradient_matches_finite_differences() {
+        // With every capsule counted, and with every other capsule skipped but costing beyond
+        // an allowance (per-capsule margins of 0.02 and −0.01 m).
         let (model, scene) = setup();
         let pairs = SelfCollisionPairs::from_exclusions(model.capsules.len(), &[]);
-        let cost = CollisionCost {
-            model: &model,
-            scene: &scene,
-            pairs: &pairs,
-            margin: 0.02,
-            self_weight: 0.5,
-        };
-        let mut rng = SplitMix64::new(11);
-        let mut data = Data::new(&model);
-        let mut ws = CollisionWorkspace::default();
-        let skip = vec![false; model.capsules.len()];
-        let mut checked = 0;
-        for _ in 0..6 {
-            let mut q = vec![0.0; model.nv()];
-            rng.fill(&mut q, 0.6);
-            q[2] = 0.9;
-            forward_kinematics(&model, &mut data, &q);
-            let mut g = vec![0.0; model.nv()];
-            let r = cost.evaluate(&data, &skip, &mut ws, Some((&mut g, 1.0)));
-            if r.cost == 0.0 {
-                continue;
+        let n = model.capsules.len();
+        for (skip, allowance) in [
+            (vec![false; n], f64::INFINITY),
+            ((0..n).map(|i| i % 2 == 0).collect::<Vec<_>>(), 0.01),
+        ] {
+            let cost = CollisionCost {
+                model: &model,
+                scene: &scene,
+                pairs: &pairs,
+                margin: 0.02,
+                self_weight: 0.5,
+                skipped_allowance: allowance,
+            };
+            let mut rng = SplitMix64::new(11);
+            let mut data = Data::new(&model);
+            let mut ws = CollisionWorkspace::default();
+            let (mut checked, mut allowed_terms) = (0, 0);
+            for _ in 0..6 {
+                let mut q = vec![0.0; model.nv()];
+                rng.fill(&mut q, 0.6);
+                q[2] = 0.9;
+                forward_kinematics(&model, &mut data, &q);
+                let mut g = vec![0.0; model.nv()];
+                let r = cost.evaluate(&data, &skip, &mut ws, Some((&mut g, 1.0)));
+                if r.cost == 0.0 {
+                    continue;
+                }
+                checked += 1;
+                let never = CollisionCost {
+                    skipped_allowance: f64::INFINITY,
+                    ..cost
+                };
+                if r.cost > never.evaluate(&data, &skip, &mut ws, None).cost {
+                    allowed_terms += 1;
+                }
+                let h = 1e-6;
+                for k in 0..model.nv() {
+                    let mut qp = q.clone();
+                    qp[k] += h;
+                    forward_kinematics(&model, &mut data, &qp);
+                    let cp = cost.evaluate(&data, &skip, &mut ws, None).cost;
+                    qp[k] -= 2.0 * h;
+                    forward_kinematics(&model, &mut data, &qp);
+                    let cm = cost.evaluate(&data, &skip, &mut ws, None).cost;
+                    let fd = (cp - cm) / (2.0 * h);
+                    assert!(
+                        (fd - g[k]).abs() <= 1e-5 * (1.0 + g[k].abs()),
+                        "allowance {allowance}, joint {k}: analytic {} vs fd {fd}",
+                        g[k]
+                    );
+                }
             }
-            checked += 1;
-            let h = 1e-6;
-            for k in 0..model.nv() {
-                let mut qp = q.clone();
-                qp[k] += h;
-                forward_kinematics(&model, &mut data, &qp);
-                let cp = cost.evaluate(&data, &skip, &mut ws, None).cost;
-                qp[k] -= 2.0 * h;
-                forward_kinematics(&model, &mut data, &qp);
-                let cm = cost.evaluate(&data, &skip, &mut ws, None).cost;
-                let fd = (cp - cm) / (2.0 * h);
-                assert!(
-                    (fd - g[k]).abs() <= 1e-5 * (1.0 + g[k].abs()),
-                    "joint {k}: analytic {} vs fd {fd}",
-                    g[k]
-                );
-            }
+            assert!(
+                checked >= 3,
+                "the poses must collide for the test to mean anything"
+            );
+            assert!(
+                allowance.is_infinite() || allowed_terms >= 3,
+                "skipped capsules must reach beyond the allowance: {allowed_terms} poses"
+            );
         }
-        assert!(
-            checked >= 3,
-            "the poses must collide for the test to mean anything"
-        );
     }
 
     #[test]
@@ -295,6 +329,7 @@ mod tests {
             pairs: &pairs,
             margin: 0.0,
             self_weight: 1.0,
+            skipped_allowance: f64::INFINITY,
         };
         let mut data = Data::new(&model);
         let mut q = vec![0.0; model.nv()];
@@ -316,5 +351,28 @@ mod tests {
         );
         let r_skip = cost.evaluate(&data, &vec![true; model.capsules.len()], &mut ws, None);
         assert_eq!(r_skip.scene_penetration, 0.0);
+        // Skipped capsules beyond the allowance cost (depth − allowance)² more (the self terms
+        // are the same), and are not reported.
+        let allowed = CollisionCost {
+            skipped_allowance: 0.01,
+            ..cost
+        };
+        let all = vec![true; model.capsules.len()];
+        let r_allowed = allowed.evaluate(&data, &all, &mut ws, None);
+        assert_eq!(r_allowed.scene_penetration, 0.0);
+        let expected: f64 = ws
+            .capsules
+            .iter()
+            .map(|c| {
+                (0.6 - (c.a.z.min(c.b.z) - c.radius) - 0.01)
+                    .max(0.0)
+                    .powi(2)
+            })
+            .sum();
+        assert!(
+            expected > 0.0 && (r_allowed.cost - r_skip.cost - expected).abs() < 1e-12,
+            "{} vs {expected}",
+            r_allowed.cost - r_skip.cost
+        );
     }
 }

@@ -39,6 +39,10 @@ pub struct CollisionFreeSettings {
     pub tolerance: f64,
     /// Clearance the cost asks for (m).
     pub margin: f64,
+    /// Depth (m) the hand and foot capsules left out of the scene cost (of limbs holding,
+    /// taking or leaving a contact) may reach before they cost anything; `None`: they never do.
+    /// See `FullDofSettings::contact_limb_allowance`.
+    pub contact_limb_allowance: Option<f64>,
     /// Weight of the collision cost (1/m²): 1e4 makes 1 cm of penetration cost 1.
     pub collision_weight: f64,
     /// Weight of squared accelerations (s⁴/rad²).
@@ -58,6 +62,7 @@ impl Default for CollisionFreeSettings {
             max_iterations: 80,
             tolerance: 1e-3,
             margin: 0.01,
+            contact_limb_allowance: None,
             collision_weight: 1e4,
             acceleration_weight: 1e-3,
             deviation_weight: 1e-2,
@@ -65,6 +70,12 @@ impl Default for CollisionFreeSettings {
             seed: 1,
         }
     }
+}
+
+/// `CollisionCost::skipped_allowance` of a `contact_limb_allowance` setting: infinite (the
+/// capsules never cost) when it is `None`, negative or NaN.
+pub(crate) fn allowance(setting: Option<f64>) -> f64 {
+    setting.filter(|a| *a >= 0.0).unwrap_or(f64::INFINITY)
 }
 
 /// What moves in one segment and which capsules may touch the scene there.
@@ -285,6 +296,7 @@ impl SegmentObjective<'_, '_> {
             pairs: &self.pairs,
             margin: self.settings.margin,
             self_weight: 1.0,
+            skipped_allowance: allowance(self.settings.contact_limb_allowance),
         };
         self.vars.scatter(x, &mut w.traj);
         let inv_n = 1.0 / self.samples.len().max(1) as f64;
@@ -664,6 +676,7 @@ mod tests {
             pairs: &pairs,
             margin: 0.0,
             self_weight: 1.0,
+            skipped_allowance: f64::INFINITY,
         };
         for t in arm_times() {
             forward_kinematics(&model, &mut data, &out.eval(t).q);

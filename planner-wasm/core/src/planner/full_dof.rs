@@ -160,6 +160,14 @@ pub struct FullDofSettings {
     pub collision_weight: f64,
     /// Collision margin (m).
     pub margin: f64,
+    /// Depth (m) the hand and foot capsules left out of the scene cost (of limbs holding,
+    /// taking or leaving a contact in a keyframe interval) may reach before they cost anything;
+    /// `None` (the default): they never do. Climb sets 0.03 m here and in phase 2 (a gripping
+    /// hand sits 24 mm inside its hold): at `None` a hand or foot passed 67–76 mm through its
+    /// hold in the 0.15 s before it touched down or after it lifted off (frames 204, 250, 273),
+    /// at 0.03 the deepest is 30 mm and the worst force residual 0.41 % instead of 0.48 %.
+    /// Crawl (deepest 25 mm) came out 0.96 % instead of 0.69 %, so it is not a default.
+    pub contact_limb_allowance: Option<f64>,
     pub acceleration_weight: f64,
     pub deviation_weight: f64,
     pub key_pose_weight: f64,
@@ -233,6 +241,7 @@ impl Default for FullDofSettings {
             hold_velocity_weight: 0.0,
             collision_weight: 1e4,
             margin: 0.005,
+            contact_limb_allowance: None,
             acceleration_weight: 1e-4,
             deviation_weight: 1e-1,
             key_pose_weight: 1.0,
@@ -661,6 +670,9 @@ impl<'p, 'a> Objective<'p, 'a> {
             pairs: self.p.pairs,
             margin: self.settings.margin,
             self_weight: 1.0,
+            skipped_allowance: crate::planner::collision_free::allowance(
+                self.settings.contact_limb_allowance,
+            ),
         }
     }
 

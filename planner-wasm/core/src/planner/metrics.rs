@@ -344,6 +344,7 @@ fn measure_frame(
         pairs: p.pairs,
         margin: 0.0,
         self_weight: 1.0,
+        skipped_allowance: f64::INFINITY,
     };
     let data = &mut w.data;
     let s = traj.eval(t);
