@@ -4,7 +4,10 @@
 //! signed distance (m) of a body capsule to a scene piece or to another body capsule and δ ≥ 0 a
 //! safety margin (m): with δ = 0 this is the paper's sum of squared penetration depths; a small
 //! δ keeps the optimiser's answer clear of the surfaces by that much, so the reported
-//! penetration ends at zero instead of just under the stopping tolerance.
+//! penetration ends at zero instead of just under the stopping tolerance. Capsules the caller
+//! marks (of limbs holding, taking or leaving a contact, which touch the scene by design) are
+//! left out of the scene terms, or, given an allowance a ≥ 0, enter them with the margin −a:
+//! they cost only deeper than a.
 //!
 //! Gradient: a capsule's signed distance changes as δsd = n · δp for its closest axis point p and
 //! the unit normal n from the obstacle towards it (`crate::collision`), so
