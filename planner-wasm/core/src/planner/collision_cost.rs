@@ -62,6 +62,12 @@ pub struct CollisionCost<'a> {
     pub skipped_allowance: f64,
 }
 
+/// `CollisionCost::skipped_allowance` of a `contact_limb_allowance` setting (phases 2 and 3):
+/// infinite (the capsules never cost) when it is `None`, negative or NaN.
+pub(crate) fn skipped_allowance(setting: Option<f64>) -> f64 {
+    setting.filter(|a| *a >= 0.0).unwrap_or(f64::INFINITY)
+}
+
 impl CollisionCost<'_> {
     /// Evaluates the cost at the configuration whose forward kinematics is in `data`
     /// (`forward_kinematics` must have run). Capsules with `skip_scene[i]` set (those of limbs in
@@ -81,7 +87,7 @@ impl CollisionCost<'_> {
             report.cost += t.weight * t.gap * t.gap;
             if t.other.is_some() {
                 report.self_penetration = report.self_penetration.max(t.depth);
-            } else if !t.allowed {
+            } else if !t.skipped {
                 report.scene_penetration = report.scene_penetration.max(t.depth);
             }
             if let Some((g, scale)) = grad.as_mut() {
@@ -154,8 +160,8 @@ impl CollisionCost<'_> {
                 .map(|c| WorldCapsule::of_body(c, data)),
         );
         for (i, cap) in ws.capsules.iter().enumerate() {
-            let allowed = skip_scene.get(i).copied().unwrap_or(false);
-            let margin = if allowed {
+            let skipped = skip_scene.get(i).copied().unwrap_or(false);
+            let margin = if skipped {
                 if !self.skipped_allowance.is_finite() {
                     continue;
                 }
@@ -170,7 +176,7 @@ impl CollisionCost<'_> {
                 if gap > 0.0 {
                     f(&Term {
                         gap,
-                        allowed,
+                        skipped,
                         weight: 1.0,
                         depth: c.depth,
                         joint: model.capsules[i].joint,
@@ -188,7 +194,7 @@ impl CollisionCost<'_> {
             if gap > 0.0 {
                 f(&Term {
                     gap,
-                    allowed: false,
+                    skipped: false,
                     weight: self.self_weight,
                     depth: c.depth,
                     joint: model.capsules[sc.i].joint,
@@ -206,8 +212,8 @@ impl CollisionCost<'_> {
 struct Term {
     /// Margin minus signed distance (m, > 0).
     gap: f64,
-    /// A capsule `skip_scene` marks, deeper than the allowance.
-    allowed: bool,
+    /// A capsule `skip_scene` marks (deeper than the allowance): not reported as penetration.
+    skipped: bool,
     weight: f64,
     /// Penetration depth (m, ≥ 0; margin not included).
     depth: f64,

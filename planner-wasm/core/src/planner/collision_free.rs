@@ -20,7 +20,7 @@ use crate::data::Data;
 use crate::model::Model;
 use crate::optim::lbfgsb::{minimize, LbfgsbSettings};
 use crate::parallel::par_range;
-use crate::planner::collision_cost::{CollisionCost, CollisionWorkspace};
+use crate::planner::collision_cost::{skipped_allowance, CollisionCost, CollisionWorkspace};
 use crate::planner::control::{Control, Progress};
 use crate::planner::keyframe_vars::{KeyframeVars, Slot};
 use crate::rng::SplitMix64;
@@ -70,12 +70,6 @@ impl Default for CollisionFreeSettings {
             seed: 1,
         }
     }
-}
-
-/// `CollisionCost::skipped_allowance` of a `contact_limb_allowance` setting: infinite (the
-/// capsules never cost) when it is `None`, negative or NaN.
-pub(crate) fn allowance(setting: Option<f64>) -> f64 {
-    setting.filter(|a| *a >= 0.0).unwrap_or(f64::INFINITY)
 }
 
 /// What moves in one segment and which capsules may touch the scene there.
@@ -296,7 +290,7 @@ impl SegmentObjective<'_, '_> {
             pairs: &self.pairs,
             margin: self.settings.margin,
             self_weight: 1.0,
-            skipped_allowance: allowance(self.settings.contact_limb_allowance),
+            skipped_allowance: skipped_allowance(self.settings.contact_limb_allowance),
         };
         self.vars.scatter(x, &mut w.traj);
         let inv_n = 1.0 / self.samples.len().max(1) as f64;

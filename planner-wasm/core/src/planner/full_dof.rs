@@ -670,7 +670,7 @@ impl<'p, 'a> Objective<'p, 'a> {
             pairs: self.p.pairs,
             margin: self.settings.margin,
             self_weight: 1.0,
-            skipped_allowance: crate::planner::collision_free::allowance(
+            skipped_allowance: crate::planner::collision_cost::skipped_allowance(
                 self.settings.contact_limb_allowance,
             ),
         }

@@ -219,7 +219,7 @@ fn handovers(
     for j in 0..segment_held.len() {
         let (now, next) = (holds(j), holds(j + 1));
         let at_end = |ei: usize| poses[j + 1].contacts.iter().find(|c| c.effector == ei);
-        let mut leaving: Vec<usize> = vec![];
+        let mut leaving = 0;
         for &b in now.iter().filter(|b| !next.contains(b)) {
             let Some(cb) = at_end(b) else { continue };
             let taker = (0..model.end_effectors.len()).find(|&a| {
@@ -230,8 +230,8 @@ fn handovers(
                     })
             });
             if let Some(a) = taker {
-                if now.len() - leaving.len() > MIN_HOLDS_LEFT {
-                    leaving.push(b);
+                if now.len() - leaving > MIN_HOLDS_LEFT {
+                    leaving += 1;
                     out.push((j, b, a));
                 }
             }
