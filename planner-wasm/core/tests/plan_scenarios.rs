@@ -134,7 +134,7 @@ fn pushing_a_box_keeps_both_hands_on_it_and_the_hands_push() {
 /// the plan stays out of the holds; a hand or foot touching down or lifting off goes no deeper
 /// into its hold than the scenario's `contact_limb_allowance` (30 mm) and a little.
 #[test]
-fn climbing_feet_stand_on_the_holds_and_the_body_stays_out_of_them() {
+fn climbing_feet_stand_on_the_holds_and_the_body_stays_out_of_them_within_the_bars() {
     use poise_core::data::Data;
     use poise_core::model::Limb;
     let sc = load("climb");
@@ -161,11 +161,18 @@ fn climbing_feet_stand_on_the_holds_and_the_body_stays_out_of_them() {
         }
     }
     assert!(feet >= 30, "{feet} foot holds");
+    // The benchmark issue's bars; before repair slid the right palm along its hold for the
+    // wrist's clearance (key poses 9 and 10), its forearm stayed 3.0 mm in and the hand slid 2.9 mm.
     let fin = &out.final_.summary;
-    assert!(fin.max_penetration_m < 5e-3, "{fin:?}");
-    assert!(fin.max_self_penetration_m < 5e-3, "{fin:?}");
+    assert!(fin.max_penetration_m <= 1e-3, "{fin:?}");
+    assert!(fin.max_self_penetration_m <= 1e-3, "{fin:?}");
     assert!(fin.max_force_residual_pct_weight < 2.0, "{fin:?}");
-    assert!(fin.max_contact_slip_m < 0.01, "{fin:?}");
+    assert!(fin.rms_force_residual_pct_weight < 0.5, "{fin:?}");
+    assert!(fin.max_contact_slip_m <= 2e-3, "{fin:?}");
+    assert_eq!(
+        fin.friction_cone_violations + fin.pull_violations + fin.joint_limit_violations,
+        0
+    );
     assert_eq!(sc.spec.params.full_dof.contact_limb_allowance, Some(0.03));
     assert!(fin.max_contact_limb_penetration_m < 0.035, "{fin:?}");
 }

@@ -6,13 +6,14 @@ use glam::DVec3;
 use poise_core::algorithm::{forward_kinematics, frame_placement};
 use poise_core::character::rocketbox::{build_rocketbox, pose_to_q, RocketboxOptions};
 use poise_core::collision::point_query::nearest_surface_point;
+use poise_core::collision::{CapsuleSceneQuery, WorldCapsule};
 use poise_core::data::Data;
 use poise_core::io::collada::read_collada;
 use poise_core::io::mesh::ReadLimits;
 use poise_core::io::rbprm::parse_pose_file;
 use poise_core::model::{Limb, Model};
 use poise_core::planner::problem::{KeyPose, LimbContact, PoseRepair, RepairedPose};
-use poise_core::planner::repair::{limb_tag, repair, RepairSettings};
+use poise_core::planner::repair::{limb_tag, repair, RepairSettings, MAX_CLEARANCE_SHIFT};
 use poise_core::scene::{itomp_scene_transform, Scene};
 use std::sync::OnceLock;
 
@@ -277,6 +278,38 @@ fn climb_contacts_meet_the_holds_and_the_bogus_left_foot_is_dropped() {
         .count();
     assert_eq!(n + dropped, stated);
     assert!(dropped <= 3, "{dropped} contacts dropped");
+    // Poses 9 and 10 put the right palm on a hold's front face 7 mm from its side edge, the arm
+    // reaching round that side and the wrist inside the side face: the palm slides along the
+    // face until the forearm clears the hold (it was 2.4 and 3.7 mm in).
+    let mut data = Data::new(&s.model);
+    let mut query = CapsuleSceneQuery::new();
+    for pose in [9, 10] {
+        let rh = s.reports[pose]
+            .contacts
+            .iter()
+            .find(|c| c.limb == Limb::RightHand)
+            .unwrap();
+        assert!(
+            rh.active
+                && rh.slid_for_clearance_m > 1e-3
+                && rh.slid_for_clearance_m <= MAX_CLEARANCE_SHIFT,
+            "pose {pose}: {rh:?}"
+        );
+        assert!(rh.patch_to_target_after_m < 1e-3, "pose {pose}: {rh:?}");
+        forward_kinematics(&s.model, &mut data, &s.repaired[pose].q);
+        let forearm = s
+            .model
+            .capsules
+            .iter()
+            .find(|c| c.name == "right_forearm")
+            .unwrap();
+        let depth = query.depth(&s.scene, &WorldCapsule::of_body(forearm, &data));
+        assert!(
+            depth < 1e-4,
+            "pose {pose}: the right forearm {:.1} mm inside",
+            depth * 1e3
+        );
+    }
     let (pose, worst) = worst_penetration(s);
     println!(
         "climb worst non-contact penetration after repair: {:.2} cm (pose {pose})",

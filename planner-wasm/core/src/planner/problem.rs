@@ -71,6 +71,10 @@ pub struct ContactRepair {
     /// repair (as `patch_to_target_before_m` is for it before; `RepairSettings::search_radius`
     /// when no surface is that near).
     pub patch_to_target_after_m: f64,
+    /// How far (m) the target was slid along its surface so that the end of the limb's parent
+    /// body clears the scene (`RepairSettings::contact_clearance`); 0 when it was not.
+    #[serde(default)]
+    pub slid_for_clearance_m: f64,
     /// Why the contact was dropped or changed, if it was.
     pub note: Option<String>,
 }

@@ -29,8 +29,11 @@
 //!    `penetration_weight`, clearance `penetration_margin`) except those on the end bodies of the
 //!    active limbs, while staying close to the unwrapped input (weight `regularization`). Joint
 //!    bounds are the model limits widened to include the input value (see `IkProblem::new`).
+//!    A patch of three or more points that holds the wrist end of its forearm inside the scene
+//!    then slides along its surface until that end clears it (`contact_clearance`), and the IK
+//!    runs again from there.
 //! 5. **Report.** Per pose: the unwrap shifts, per limb what was stated, detected, dropped, how far
-//!    the patch was from its target before and after, the worst non-contact penetration before and
+//!    the patch was from its target before and after, how far it slid for clearance, the worst non-contact penetration before and
 //!    after, the largest joint change, and warnings (a contact the IK could not meet within
 //!    `contact_tolerance` is a warning, not an error).
 //!
@@ -77,6 +80,15 @@ pub struct RepairSettings {
     pub push_out: bool,
     /// Clearance the push-out aims for (m, >= 0). Default 2 mm.
     pub penetration_margin: f64,
+    /// Where a contact patch of three or more points (a palm) holds the end of its limb's parent
+    /// body inside the scene (the forearm at the wrist: the patch fixes the hand's whole pose and
+    /// that end with it, so that push-out cannot move it), the patch slides along its surface
+    /// until that end is this far out (at most `MAX_CLEARANCE_SHIFT`, the patch centre staying on
+    /// the surface; stage 3 of the IK). Default 5 mm, phase 3's collision margin: climb's RB-PRM
+    /// poses 9 and 10 put the right palm on a hold's front face 7 mm from its side edge with the
+    /// arm reaching round that side, the wrist 2–4 mm inside the side face, and phase 3 could only
+    /// trade that penetration for slip (3.0 mm and 2.9 mm at frames 219–237; now 0 and 1.1 mm).
+    pub contact_clearance: f64,
     /// IK weight of the contact-point rows (per m). Default 100.
     pub contact_weight: f64,
     /// IK weight of the penetration rows (per m). Default 1.
@@ -99,6 +111,7 @@ impl Default for RepairSettings {
             contact_tolerance: 1e-3,
             push_out: true,
             penetration_margin: 2e-3,
+            contact_clearance: 5e-3,
             contact_weight: 100.0,
             penetration_weight: 1.0,
             regularization: 1e-3,
@@ -120,6 +133,7 @@ impl RepairSettings {
             && pos(self.max_contact_move)
             && pos(self.contact_tolerance)
             && pos(self.penetration_margin)
+            && pos(self.contact_clearance)
             && pos(self.contact_weight)
             && pos(self.penetration_weight)
             && pos(self.regularization);
@@ -293,6 +307,65 @@ pub(crate) fn skip_contact_capsules(model: &Model, effector: usize, skip: &mut [
     }
 }
 
+/// The farthest a patch slides along its surface to clear its limb's parent body (m).
+pub const MAX_CLEARANCE_SHIFT: f64 = 0.03;
+
+/// The shift along its surface (world, m) of the contact `target`, met by the configuration
+/// whose forward kinematics is in `data`, that brings the end of the limb's parent body at the
+/// limb's joint (the wrist end of the forearm: a sphere of the capsule's radius) `clearance` out
+/// of the scene. A patch of three or more points fixes its body's whole pose, that end with it,
+/// so that no push-out can move it. Zero for a patch of fewer points (a sole may still roll
+/// about its line), when that end is clear, when its way out is not along the surface (a wrist
+/// deep behind the face the palm lies on), when the shift exceeds `MAX_CLEARANCE_SHIFT` or would
+/// take the patch centre off its surface.
+fn clearance_shift(
+    model: &Model,
+    data: &Data,
+    scene: &Scene,
+    target: &ContactTarget,
+    clearance: f64,
+    query: &mut CapsuleSceneQuery,
+) -> DVec3 {
+    let joint = model.frames[model.end_effectors[target.effector].frame].joint;
+    let Some(parent) = model.joints[joint].parent.map(|p| body_of(model, p)) else {
+        return DVec3::ZERO;
+    };
+    if target.points.len() < 3 {
+        return DVec3::ZERO;
+    }
+    let wrist = data.omi[joint].translation;
+    let normal = target.normal;
+    let mut shift = DVec3::ZERO;
+    for c in model.capsules.iter().filter(|c| c.joint == parent) {
+        let w = WorldCapsule::of_body(c, data);
+        let end = if w.a.distance(wrist) < w.b.distance(wrist) {
+            w.a
+        } else {
+            w.b
+        };
+        // A few steps: the shifted sphere may meet another face.
+        for _ in 0..4 {
+            let sphere = WorldCapsule::new(end + shift, end + shift, w.radius);
+            let Some(hit) = query.deepest(scene, &sphere, clearance) else {
+                break;
+            };
+            let need = clearance - hit.signed_distance;
+            let along = hit.normal - normal * hit.normal.dot(normal);
+            if need <= 1e-4 || along.length() < 0.5 {
+                break;
+            }
+            shift += along.normalize() * (need / along.length());
+        }
+    }
+    let centre = target.points.iter().sum::<DVec3>() / target.points.len() as f64 + shift;
+    let on_surface = nearest_surface_point(scene, centre, 0.01, Some(normal))
+        .is_some_and(|s| s.signed_distance.abs() < 1e-4 && s.normal.dot(normal) > 0.99);
+    if shift.length() > MAX_CLEARANCE_SHIFT || !on_surface {
+        return DVec3::ZERO;
+    }
+    shift
+}
+
 /// The nearest joint at or above `joint` that carries a capsule or mass (intermediate Euler-chain
 /// joints are massless and carry none): the "body" of a joint chain link.
 fn body_of(model: &Model, joint: usize) -> usize {
@@ -410,6 +483,44 @@ pub(crate) fn push_out<'a>(
         weight: settings.penetration_weight,
     });
     solve_ik(problem, q, ik).map(Some)
+}
+
+/// Stages 1 and 2 of a pose's IK from `from`: the contacts of `problem`, then the push-out,
+/// kept only when it does not break a contact that stage 1 met (contacts come first; a warning
+/// in `warnings` otherwise). Returns the configuration, the IK iterations and its largest
+/// contact-point error (m).
+#[allow(clippy::too_many_arguments)]
+fn contact_stages<'a>(
+    pose: usize,
+    problem: &mut IkProblem<'a>,
+    scene: &'a Scene,
+    from: &[f64],
+    skip: &[bool],
+    settings: &RepairSettings,
+    ik: &IkSettings,
+    warnings: &mut Vec<String>,
+) -> Result<(Vec<f64>, usize, f64)> {
+    let (mut q, mut iterations, mut contact_err) = (from.to_vec(), 0, 0.0);
+    problem.penetration = None;
+    if !problem.points.is_empty() {
+        let res = solve_ik(problem, from, ik)?;
+        iterations += res.iterations;
+        contact_err = res.max_point_error;
+        q = res.q;
+    }
+    if let Some(res) = push_out(problem, scene, &q, skip, settings, ik)? {
+        iterations += res.iterations;
+        if res.max_point_error <= settings.contact_tolerance.max(contact_err) {
+            q = res.q;
+            contact_err = res.max_point_error;
+        } else {
+            warnings.push(format!(
+                "pose {pose}: pushing the body out of the scene would move a contact {:.1} mm off; kept the contacts",
+                res.max_point_error * 1e3
+            ));
+        }
+    }
+    Ok((q, iterations, contact_err))
 }
 
 /// Repairs the key poses (see the module documentation). Returns one `RepairedPose` and one
@@ -613,26 +724,67 @@ pub fn repair(
         // Stage 1: contacts only. Stage 2: contacts and push-out, from stage 1; kept only when it
         // does not break a contact that stage 1 met (contacts come first).
         let ik_err = |e: Error| Error::new("repair", format!("pose {pi}"), e.to_string());
-        let mut q_rep = q.clone();
-        let mut iterations = 0;
-        let mut contact_err = 0.0;
-        if !problem.points.is_empty() {
-            let res = solve_ik(&problem, &q, &ik_settings).map_err(ik_err)?;
-            iterations += res.iterations;
-            contact_err = res.max_point_error;
-            q_rep = res.q;
-        }
-        if let Some(res) =
-            push_out(&mut problem, scene, &q_rep, &skip, settings, &ik_settings).map_err(ik_err)?
-        {
-            iterations += res.iterations;
-            if res.max_point_error <= settings.contact_tolerance.max(contact_err) {
-                q_rep = res.q;
-            } else {
-                warnings.push(format!(
-                    "pose {pi}: pushing the body out of the scene would move a contact {:.1} mm off; kept the contacts",
-                    res.max_point_error * 1e3
-                ));
+        let (mut q_rep, mut iterations, contact_err) = contact_stages(
+            pi,
+            &mut problem,
+            scene,
+            &q,
+            &skip,
+            settings,
+            &ik_settings,
+            &mut warnings,
+        )
+        .map_err(ik_err)?;
+        // Stage 3: a patch that holds the end of its parent body inside the scene slides along
+        // its surface (`contact_clearance`), and stages 1 and 2 run again from there; kept when
+        // the contacts are met as well as before.
+        forward_kinematics(model, &mut data, &q_rep);
+        let slides: Vec<DVec3> = targets
+            .iter()
+            .map(|t| {
+                clearance_shift(
+                    model,
+                    &data,
+                    scene,
+                    t,
+                    settings.contact_clearance,
+                    &mut query,
+                )
+            })
+            .collect();
+        let mut cleared = Vec::new();
+        if slides.iter().any(|s| *s != DVec3::ZERO) {
+            let mut slid = targets.clone();
+            for (t, s) in slid.iter_mut().zip(&slides) {
+                t.points.iter_mut().for_each(|p| *p += *s);
+            }
+            problem.points = slid
+                .iter()
+                .flat_map(|t| patch_goals(model, t.effector, &t.points, settings.contact_weight))
+                .collect();
+            let mut more = Vec::new();
+            let (q_slid, n, err) = contact_stages(
+                pi,
+                &mut problem,
+                scene,
+                &q_rep,
+                &skip,
+                settings,
+                &ik_settings,
+                &mut more,
+            )
+            .map_err(ik_err)?;
+            iterations += n;
+            if err <= settings.contact_tolerance.max(contact_err) {
+                q_rep = q_slid;
+                cleared = slid
+                    .iter()
+                    .zip(&slides)
+                    .filter(|(_, s)| **s != DVec3::ZERO)
+                    .map(|(t, s)| (t.limb, s.length()))
+                    .collect();
+                targets = slid;
+                warnings = more;
             }
         }
         forward_kinematics(model, &mut data, &q_rep);
@@ -672,6 +824,10 @@ pub fn repair(
                 stated_to_surface_m: d.stated_to_surface,
                 patch_to_target_before_m: d.before,
                 patch_to_target_after_m: after,
+                slid_for_clearance_m: cleared
+                    .iter()
+                    .find(|(limb, _)| *limb == d.limb)
+                    .map_or(0.0, |(_, s)| *s),
                 note: d.note.clone(),
             });
         }
