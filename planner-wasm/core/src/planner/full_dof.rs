@@ -472,6 +472,8 @@ struct Work {
     gf: Vec<DVec3>,
     /// Torque-cost gradient per joint (∂cost/∂τ, nv) of the sample.
     h: Vec<f64>,
+    /// A contact's joint and its ancestors (scratch).
+    chain: Vec<usize>,
     traj: Trajectory,
 }
 
@@ -647,6 +649,7 @@ impl<'p, 'a> Objective<'p, 'a> {
             gqdd: vec![0.0; nv],
             gf: Vec::with_capacity(16),
             h: vec![0.0; nv],
+            chain: Vec::with_capacity(nv),
             traj: self.base.clone(),
         }
     }
@@ -786,18 +789,23 @@ impl<'p, 'a> Objective<'p, 'a> {
                             + 2.0 * st.torque_limit_weight * excess * tau.signum()
                                 / (scale * scale));
                     w.h[j] = hj;
-                    if hj != 0.0 {
-                        // τ = … − Jᵀ f: ∂(h τ_j)/∂f = −h S_j × p for the contacts below j.
-                        for (ci, ct) in w.contacts.iter().enumerate() {
-                            if model.is_ancestor(j, ct.joint) {
-                                let pw = w.data.omi[ct.joint].transform_point3(ct.point);
-                                w.gf[ci] -= w.data.s[j].point_velocity(pw) * hj;
-                            }
-                        }
-                    }
                 }
             }
             if want_grad {
+                // τ = … − Jᵀ f: ∂(h τ_j)/∂f = −h_j S_j × p for each contact below joint j (its
+                // chain to the root, summed from the root down).
+                for (ci, ct) in w.contacts.iter().enumerate() {
+                    let pw = w.data.omi[ct.joint].transform_point3(ct.point);
+                    w.chain.clear();
+                    w.chain.extend(std::iter::successors(Some(ct.joint), |&j| {
+                        model.joints[j].parent
+                    }));
+                    for &j in w.chain.iter().rev() {
+                        if w.h[j] != 0.0 {
+                            w.gf[ci] -= w.data.s[j].point_velocity(pw) * w.h[j];
+                        }
+                    }
+                }
                 // hᵀ ∂τ/∂(q, q̇, q̈) from balance_derivatives' derivative pass at this state.
                 rnea_derivatives_vjp(model, &mut w.data, &w.h, &mut w.gq, &mut w.gqd, &mut w.gqdd);
             }
