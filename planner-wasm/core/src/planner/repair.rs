@@ -867,7 +867,101 @@ pub fn repair(
 mod tests {
     use super::*;
     use crate::planner::problem::LimbContact;
-    use crate::test_models::random_humanoid;
+    use crate::scene::SceneBuilder;
+    use crate::test_models::{random_humanoid, with_body_capsules};
+    use glam::DAffine3;
+
+    /// A 1 m box whose top face is z = `top` and whose side face x = `side` faces −x, centred
+    /// on `y`.
+    fn box_beside(side: f64, top: f64, y: f64) -> Scene {
+        let mut b = SceneBuilder::new();
+        let half = DVec3::new(0.5, 0.5, 0.5);
+        let centre = DVec3::new(side + 0.5, y, top - 0.5);
+        b.add_box("block", DAffine3::from_translation(centre), half)
+            .unwrap();
+        b.build().unwrap()
+    }
+
+    #[test]
+    fn a_patch_slides_along_its_face_until_the_end_of_its_parent_body_clears_the_scene() {
+        let model = with_body_capsules(random_humanoid(1));
+        let mut data = Data::new(&model);
+        forward_kinematics(&model, &mut data, &vec![0.0; model.nv()]);
+        let effector = model
+            .end_effectors
+            .iter()
+            .position(|e| e.limb == Limb::LeftFoot)
+            .unwrap();
+        let joint = model.frames[model.end_effectors[effector].frame].joint;
+        let parent = body_of(&model, model.joints[joint].parent.unwrap());
+        let cap = model.capsules.iter().find(|c| c.joint == parent).unwrap();
+        let w = WorldCapsule::of_body(cap, &data);
+        let ankle = data.omi[joint].translation;
+        let c = if w.a.distance(ankle) < w.b.distance(ankle) {
+            w.a
+        } else {
+            w.b
+        };
+        let (r, clearance) = (w.radius, 0.005);
+        // A foot of four points flat on the top face, 5 cm in from the side face, which the end
+        // of its shank's capsule (a sphere at `c`) enters by 3 mm.
+        let (side, top) = (c.x + r - 0.003, c.z + 0.05);
+        let target = |offset: f64, n: usize| ContactTarget {
+            limb: Limb::LeftFoot,
+            effector,
+            points: (0..n)
+                .map(|i| DVec3::new(side + offset, c.y + 0.02 * i as f64 - 0.03, top))
+                .collect(),
+            normal: DVec3::Z,
+        };
+        let mut query = CapsuleSceneQuery::new();
+        let scene = box_beside(side, top, c.y);
+        let shift = clearance_shift(
+            &model,
+            &data,
+            &scene,
+            &target(0.05, 4),
+            clearance,
+            &mut query,
+        );
+        assert!(
+            (shift - DVec3::new(-(0.003 + clearance), 0.0, 0.0)).length() < 1e-6,
+            "{shift}"
+        );
+        let moved = WorldCapsule::new(c + shift, c + shift, r);
+        let gap = query.deepest(&scene, &moved, 0.1).unwrap().signed_distance;
+        assert!((gap - clearance).abs() < 1e-6, "{gap}");
+        // Not when the patch centre would leave the face (4 mm from its edge), nor for a patch
+        // of two points (its body may still roll about their line), nor when the end is clear.
+        let near_edge = target(0.004, 4);
+        assert_eq!(
+            clearance_shift(&model, &data, &scene, &near_edge, clearance, &mut query),
+            DVec3::ZERO
+        );
+        assert_eq!(
+            clearance_shift(
+                &model,
+                &data,
+                &scene,
+                &target(0.05, 2),
+                clearance,
+                &mut query
+            ),
+            DVec3::ZERO
+        );
+        let clear = box_beside(side + 0.01, top, c.y);
+        assert_eq!(
+            clearance_shift(
+                &model,
+                &data,
+                &clear,
+                &target(0.06, 4),
+                clearance,
+                &mut query
+            ),
+            DVec3::ZERO
+        );
+    }
 
     #[test]
     fn unwrap_shifts_towards_the_previous_pose_and_into_range() {
