@@ -33,9 +33,9 @@
 //!    then slides along its surface until that end clears it (`contact_clearance`), and the IK
 //!    runs again from there.
 //! 5. **Report.** Per pose: the unwrap shifts, per limb what was stated, detected, dropped, how far
-//!    the patch was from its target before and after, how far it slid for clearance, the worst non-contact penetration before and
-//!    after, the largest joint change, and warnings (a contact the IK could not meet within
-//!    `contact_tolerance` is a warning, not an error).
+//!    the patch was from its target before and after, how far it slid for clearance, the worst
+//!    non-contact penetration before and after, the largest joint change, and warnings (a contact
+//!    the IK could not meet within `contact_tolerance` is a warning, not an error).
 //!
 //! Units: metres, radians; world frame z-up. Errors (naming the pose): no poses, a `q` of the wrong
 //! length or with a non-finite entry, a non-finite stated position, a limb listed twice, bad
@@ -326,26 +326,15 @@ fn clearance_shift(
     clearance: f64,
     query: &mut CapsuleSceneQuery,
 ) -> DVec3 {
-    let joint = model.frames[model.end_effectors[target.effector].frame].joint;
-    let Some(parent) = model.joints[joint].parent.map(|p| body_of(model, p)) else {
-        return DVec3::ZERO;
-    };
     if target.points.len() < 3 {
         return DVec3::ZERO;
     }
-    let wrist = data.omi[joint].translation;
     let normal = target.normal;
     let mut shift = DVec3::ZERO;
-    for c in model.capsules.iter().filter(|c| c.joint == parent) {
-        let w = WorldCapsule::of_body(c, data);
-        let end = if w.a.distance(wrist) < w.b.distance(wrist) {
-            w.a
-        } else {
-            w.b
-        };
+    for (end, radius) in parent_ends(model, data, target.effector) {
         // A few steps: the shifted sphere may meet another face.
         for _ in 0..4 {
-            let sphere = WorldCapsule::new(end + shift, end + shift, w.radius);
+            let sphere = WorldCapsule::new(end + shift, end + shift, radius);
             let Some(hit) = query.deepest(scene, &sphere, clearance) else {
                 break;
             };
@@ -364,6 +353,31 @@ fn clearance_shift(
         return DVec3::ZERO;
     }
     shift
+}
+
+/// The ends at the joint of `effector` of its parent body's capsules (where the forward
+/// kinematics in `data` puts them): the wrist end of a forearm, with the capsule's radius (m).
+fn parent_ends<'a>(
+    model: &'a Model,
+    data: &'a Data,
+    effector: usize,
+) -> impl Iterator<Item = (DVec3, f64)> + 'a {
+    let joint = model.frames[model.end_effectors[effector].frame].joint;
+    let parent = model.joints[joint].parent.map(|p| body_of(model, p));
+    let at = data.omi[joint].translation;
+    model
+        .capsules
+        .iter()
+        .filter(move |c| Some(c.joint) == parent)
+        .map(move |c| {
+            let w = WorldCapsule::of_body(c, data);
+            let end = if w.a.distance(at) < w.b.distance(at) {
+                w.a
+            } else {
+                w.b
+            };
+            (end, w.radius)
+        })
 }
 
 /// The nearest joint at or above `joint` that carries a capsule or mass (intermediate Euler-chain
@@ -721,8 +735,7 @@ pub fn repair(
                 .min(0.1 * settings.contact_tolerance),
             ..settings.ik
         };
-        // Stage 1: contacts only. Stage 2: contacts and push-out, from stage 1; kept only when it
-        // does not break a contact that stage 1 met (contacts come first).
+        // Stages 1 and 2: contacts, then push-out (`contact_stages`).
         let ik_err = |e: Error| Error::new("repair", format!("pose {pi}"), e.to_string());
         let (mut q_rep, mut iterations, contact_err) = contact_stages(
             pi,
@@ -752,8 +765,13 @@ pub fn repair(
                 )
             })
             .collect();
-        let mut cleared = Vec::new();
-        if slides.iter().any(|s| *s != DVec3::ZERO) {
+        let mut cleared: Vec<(Limb, f64)> = targets
+            .iter()
+            .zip(&slides)
+            .filter(|(_, s)| **s != DVec3::ZERO)
+            .map(|(t, s)| (t.limb, s.length()))
+            .collect();
+        if !cleared.is_empty() {
             let mut slid = targets.clone();
             for (t, s) in slid.iter_mut().zip(&slides) {
                 t.points.iter_mut().for_each(|p| *p += *s);
@@ -777,14 +795,10 @@ pub fn repair(
             iterations += n;
             if err <= settings.contact_tolerance.max(contact_err) {
                 q_rep = q_slid;
-                cleared = slid
-                    .iter()
-                    .zip(&slides)
-                    .filter(|(_, s)| **s != DVec3::ZERO)
-                    .map(|(t, s)| (t.limb, s.length()))
-                    .collect();
                 targets = slid;
                 warnings = more;
+            } else {
+                cleared.clear();
             }
         }
         forward_kinematics(model, &mut data, &q_rep);
@@ -892,17 +906,10 @@ mod tests {
             .iter()
             .position(|e| e.limb == Limb::LeftFoot)
             .unwrap();
-        let joint = model.frames[model.end_effectors[effector].frame].joint;
-        let parent = body_of(&model, model.joints[joint].parent.unwrap());
-        let cap = model.capsules.iter().find(|c| c.joint == parent).unwrap();
-        let w = WorldCapsule::of_body(cap, &data);
-        let ankle = data.omi[joint].translation;
-        let c = if w.a.distance(ankle) < w.b.distance(ankle) {
-            w.a
-        } else {
-            w.b
-        };
-        let (r, clearance) = (w.radius, 0.005);
+        let mut ends = parent_ends(&model, &data, effector);
+        let (c, r) = ends.next().unwrap();
+        assert!(ends.next().is_none(), "one shank capsule");
+        let clearance = 0.005;
         // A foot of four points flat on the top face, 5 cm in from the side face, which the end
         // of its shank's capsule (a sphere at `c`) enters by 3 mm.
         let (side, top) = (c.x + r - 0.003, c.z + 0.05);
