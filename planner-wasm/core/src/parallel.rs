@@ -15,6 +15,24 @@ pub fn par_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync + Send)
     items.iter().map(f).collect()
 }
 
+/// `(a(), b())`, the two run in parallel when a thread is free to take `b`.
+#[cfg(feature = "parallel")]
+pub fn join<A: Send, B: Send>(
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    rayon::join(a, b)
+}
+
+/// `(a(), b())`.
+#[cfg(not(feature = "parallel"))]
+pub fn join<A: Send, B: Send>(
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    (a(), b())
+}
+
 /// `(0..n).map(f)` in parallel, results in order.
 pub fn par_range<R: Send>(n: usize, f: impl Fn(usize) -> R + Sync + Send) -> Vec<R> {
     let idx: Vec<usize> = (0..n).collect();

@@ -6,6 +6,7 @@
 //! L-BFGS-B (Byrd, Lu, Nocedal & Zhu 1995) without the generalised Cauchy point; it keeps every
 //! iterate feasible and needs only values and gradients.
 
+use crate::parallel::join;
 use std::ops::ControlFlow;
 
 /// Settings of a run.
@@ -253,7 +254,7 @@ fn two_loop(
         } else {
             (&y_hist[0], gamma)
         };
-        sd = axpy_scale_dot(-alpha[j], &y_hist[j], d, mask, scale, next);
+        sd = axpy_scale_dot_halves(-alpha[j], &y_hist[j], d, mask, scale, next);
     }
     let mut yd = sd;
     for j in 0..k {
@@ -261,7 +262,7 @@ fn two_loop(
         // The last pass's product is not used; it reads y once more rather than need a kernel
         // without one.
         let next = y_hist.get(j + 1).unwrap_or(&y_hist[j]);
-        yd = axpy_scale_dot(alpha[j] - b, &s_hist[j], d, mask, 1.0, next);
+        yd = axpy_scale_dot_halves(alpha[j] - b, &s_hist[j], d, mask, 1.0, next);
     }
 }
 
@@ -281,6 +282,35 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
         }
     }
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// Vectors at least this long are split in halves for `axpy_scale_dot_halves`.
+const SPLIT_LEN: usize = 4096;
+
+/// `axpy_scale_dot` over the two halves of the vectors at once (the other thread takes one),
+/// the two halves' products added: the pass is bound by memory bandwidth (phase 3's 100 passes
+/// per iteration read 2 × 50 history vectors of 12 000–17 000 variables, 10–14 MB, from beyond
+/// the caches), and each core brings its own. Where the halves meet depends only on the length,
+/// so the result does not depend on the thread count.
+fn axpy_scale_dot_halves(
+    alpha: f64,
+    u: &[f64],
+    d: &mut [f64],
+    mask: &[f64],
+    scale: f64,
+    next: &[f64],
+) -> f64 {
+    let n = d.len();
+    if n < SPLIT_LEN {
+        return axpy_scale_dot(alpha, u, d, mask, scale, next);
+    }
+    let mid = n / 8 * 4;
+    let (d0, d1) = d.split_at_mut(mid);
+    let (a, b) = join(
+        || axpy_scale_dot(alpha, &u[..mid], d0, &mask[..mid], scale, &next[..mid]),
+        || axpy_scale_dot(alpha, &u[mid..], d1, &mask[mid..], scale, &next[mid..]),
+    );
+    a + b
 }
 
 /// d ← (d + α u on the free variables) · scale, then returns `next` · d, in one pass; the sum
@@ -471,6 +501,52 @@ mod tests {
                     assert_eq!(got[i], 0.0, "a fixed variable moved");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_two_loop_over_halves_is_the_plain_one_and_the_same_on_any_thread_count() {
+        let mut rng = crate::rng::SplitMix64::new(11);
+        // Long enough to be split, of a length that is not a multiple of the four-wide chunks.
+        let (n, k) = (SPLIT_LEN + 7, 5);
+        let mut vecs = || -> Vec<Vec<f64>> {
+            (0..k)
+                .map(|_| (0..n).map(|_| rng.normal()).collect())
+                .collect()
+        };
+        let (s, y) = (vecs(), vecs());
+        let rho: Vec<f64> = (0..k).map(|j| 1.0 / (n as f64 + j as f64)).collect();
+        let mask: Vec<f64> = (0..n).map(|i| if i % 5 == 2 { 0.0 } else { 1.0 }).collect();
+        let d0: Vec<f64> = (0..n).map(|i| (i as f64).sin() * mask[i]).collect();
+        let mut want = d0.clone();
+        two_loop_plain(&s, &y, &rho, &mask, &mut want);
+        let run = || {
+            let mut d = d0.clone();
+            two_loop(&s, &y, &rho, &mask, &mut vec![0.0; k], &mut d);
+            d
+        };
+        let got = run();
+        let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..n {
+            assert!(
+                (got[i] - want[i]).abs() <= 1e-12 * scale,
+                "entry {i}: {} against {}",
+                got[i],
+                want[i]
+            );
+        }
+        assert!(got.iter().zip(&mask).all(|(v, m)| *m == 1.0 || *v == 0.0));
+        #[cfg(feature = "parallel")]
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let d = pool.install(run);
+            assert!(
+                d.iter().zip(&got).all(|(a, b)| a.to_bits() == b.to_bits()),
+                "{threads} threads"
+            );
         }
     }
 
