@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_collision;
+mod bench_edit;
 mod bench_kernels;
 mod check;
 mod fixtures;
@@ -36,6 +37,8 @@ enum Command {
     Plan(plan::Args),
     /// Plan scenarios with both solvers and several thread counts; tables and JSON.
     Bench(bench::Args),
+    /// Time a re-plan after a local edit (one key pose's head turned) against planning anew.
+    BenchEdit(bench_edit::Args),
     /// Validate input files and say what is wrong where.
     Check(check::Args),
 }
@@ -54,6 +57,7 @@ fn main() -> ExitCode {
         Command::Scenarios(args) => scenarios::run(&args),
         Command::Plan(args) => plan::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::BenchEdit(args) => bench_edit::run(&args),
         Command::Check(args) => check::run(&args),
     };
     match result {

@@ -6,7 +6,8 @@ use crate::progress::Bar;
 use poise_core::planner::control::Control;
 use poise_core::planner::naturalness::{naturalness, Naturalness};
 use poise_core::planner::params::{PlanParams, Solver};
-use poise_core::planner::pipeline::{plan_scenario, ScenarioPlan};
+use poise_core::planner::pipeline::{plan_scenario_warm, ScenarioPlan};
+use poise_core::planner::plan::WarmStart;
 use poise_core::scenario::{load_scenario, parse_scenario, LoadedScenario};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -129,6 +130,15 @@ pub fn solver_name(s: Solver) -> &'static str {
 
 /// Plans `sc` with `opts` on a rayon pool of `opts.threads` threads.
 pub fn run(sc: &LoadedScenario, opts: &RunOptions) -> Result<Run, String> {
+    run_warm(sc, opts, None)
+}
+
+/// `run` from a previous plan of the same scenario and options (see `WarmStart`).
+pub fn run_warm(
+    sc: &LoadedScenario,
+    opts: &RunOptions,
+    warm: Option<&WarmStart>,
+) -> Result<Run, String> {
     let mut params = sc.spec.params.clone();
     params.solver = opts.solver;
     if let Some(s) = opts.seed {
@@ -163,7 +173,7 @@ pub fn run(sc: &LoadedScenario, opts: &RunOptions) -> Result<Run, String> {
         cancel: &cancel,
         progress: &progress,
     };
-    let plan = pool.install(|| plan_scenario(sc, &params, &control));
+    let plan = pool.install(|| plan_scenario_warm(sc, &params, warm, &control));
     bar.finish();
     let plan = plan.map_err(|e| format!("planning {}: {e}", sc.spec.name))?;
     let wall_ms = now();
