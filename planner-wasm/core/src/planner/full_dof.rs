@@ -1322,37 +1322,40 @@ pub fn full_dof(
             scale.iter_mut().zip(factor).for_each(|(s, f)| *s *= f);
         }
     }
+    // The optimiser sees only the variables that are not held (a warm re-plan holds all but a few
+    // segments' keyframes and forces: climb's 2 of 21 segments are 1 020 of its 12 404
+    // variables), each as x / scale.
     let x0 = x.clone();
-    let to_opt = |x: &mut [f64]| x.iter_mut().zip(&scale).for_each(|(v, s)| *v /= s);
-    to_opt(&mut x);
-    to_opt(&mut lower);
-    to_opt(&mut upper);
-    let mut xp = vec![0.0; n];
+    let free: Vec<usize> = (0..n).filter(|&v| !held[v]).collect();
+    let to_opt = |x: &[f64]| -> Vec<f64> { free.iter().map(|&v| x[v] / scale[v]).collect() };
+    let (mut z, lower, upper) = (to_opt(&x), to_opt(&lower), to_opt(&upper));
+    let mut xp = x0.clone();
+    let mut gx = vec![0.0; n];
     let report = minimize(
-        &mut x,
+        &mut z,
         &lower,
         &upper,
         &lb,
-        |x, g| {
-            for v in 0..n {
-                xp[v] = x[v] * scale[v];
+        |z, g| {
+            for (&v, zi) in free.iter().zip(z) {
+                xp[v] = zi * scale[v];
             }
             let (c, s) = match settings.gradient {
                 Gradient::Analytic => {
                     // Abandoned on a cancel: `minimize` asks `should_stop` after each
                     // evaluation and keeps its last iterate.
-                    match obj.evaluate_unless(&xp, Some(g), &|| control.should_stop()) {
+                    match obj.evaluate_unless(&xp, Some(&mut gx), &|| control.should_stop()) {
                         Some(r) => r,
                         None => return f64::NAN,
                     }
                 }
                 Gradient::Numerical => {
-                    let c = obj.numerical_gradient(&xp, g);
+                    let c = obj.numerical_gradient(&xp, &mut gx);
                     (c, obj.evaluate(&xp, None).1)
                 }
             };
-            for v in 0..n {
-                g[v] *= scale[v];
+            for (&v, gi) in free.iter().zip(g.iter_mut()) {
+                *gi = gx[v] * scale[v];
             }
             last.set(s);
             if accepted.get().is_none() {
@@ -1394,8 +1397,9 @@ pub fn full_dof(
         || control.should_stop(),
     );
     // Held variables keep their values to the last bit (x / s · s need not be x).
-    for v in 0..n {
-        x[v] = if held[v] { x0[v] } else { x[v] * scale[v] };
+    let mut x = x0;
+    for (&v, zi) in free.iter().zip(&z) {
+        x[v] = zi * scale[v];
     }
     let mut trajectory = initial.clone();
     obj.vars.scatter(&x[..obj.vars.len()], &mut trajectory);
