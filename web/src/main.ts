@@ -511,13 +511,15 @@ planButton.onclick = async () => {
     if (!terminated) setPlanning(false);
   }
 };
-/** " · re-optimised segments 3–4 of 7" when a re-plan kept the segments an edit did not touch. */
+/** " · re-optimised segments 3–4 of 7, from the last plan" when a re-plan kept the segments an edit
+ * did not touch (and phase 3 started those it re-planned from the last plan, moved by the edit). */
 function reuseNote(r: PlanResult): string {
   const re = r.report.phase3?.reoptimised_segments, segments = r.motions.final.frames > 0 ? store.project.keyPoses.length - 1 : 0;
   if (!re || re.length === segments || segments <= 0) return '';
   if (re.length === 0) return ' · nothing changed, the last plan is kept';
   const span = re.length === 1 ? `segment ${re[0] + 1}` : `segments ${re[0] + 1}–${re[re.length - 1] + 1}`;
-  return ` · re-optimised ${span} of ${segments}, kept the rest`;
+  const from = r.report.phase3?.start === 'previous_plan' ? ', from the last plan' : '';
+  return ` · re-optimised ${span} of ${segments}${from}, kept the rest`;
 }
 
 cancelButton.onclick = () => {

@@ -153,6 +153,7 @@ fn record(
             "timings": r["timings_ms"],
             "phase3_iterations": r["phase3"]["iterations"],
             "phase3_stop": r["phase3"]["stop"],
+            "phase3_start": r["phase3"]["start"],
             "metrics": r["metrics"],
         })
     };

@@ -41,6 +41,8 @@ fn the_re_plan_after_turning_a_head_changes_only_the_two_segments_beside_it() {
     assert_eq!(r["reoptimised_segments"], serde_json::json!([3, 4]));
     assert!(r["frames_changed"].as_u64().unwrap() > 0, "{r}");
     assert_eq!(r["frames_changed_outside_reoptimised_segments"], 0, "{r}");
+    assert_eq!(r["warm"]["phase3_start"], "previous_plan", "{r}");
+    assert_eq!(r["cold"]["phase3_start"], "phase2", "{r}");
     for side in ["warm", "cold"] {
         for key in ["plan_ms", "wall_ms"] {
             assert!(r[side][key].as_f64().unwrap() > 0.0, "{side} {key}: {r}");

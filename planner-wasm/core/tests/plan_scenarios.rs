@@ -300,6 +300,10 @@ fn a_warm_re_plan_after_a_local_edit_changes_only_the_segments_it_touches() {
         .unwrap()
         .output;
     assert_eq!(second.reoptimised_segments, vec![edited - 1, edited]);
+    // A head turned is a small edit: the previous plan, turned with it, is a better start for
+    // phase 3 than phase 2's motion.
+    assert!(second.phase3_from_previous);
+    assert!(!first.phase3_from_previous);
     // Phase 2 did not run again on the kept segments: their reports are the first plan's.
     for s in (0..n - 1).filter(|s| !second.reoptimised_segments.contains(s)) {
         assert_eq!(second.phase2[s], first.phase2[s], "segment {s}");

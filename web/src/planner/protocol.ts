@@ -222,7 +222,7 @@ export interface PlanReport {
   cancel_to_return_ms?: number;
   diagnostics?: string[];
   /** Phase 3: the segments it optimised (a re-plan after an edit keeps the others as they were). */
-  phase3?: { iterations: number; stop: string; reoptimised_segments?: number[] };
+  phase3?: { iterations: number; stop: string; reoptimised_segments?: number[]; start?: 'phase2' | 'previous_plan' };
   [key: string]: unknown;
 }
 

@@ -56,7 +56,7 @@ pub fn result_json(meta: &RunMeta, out: &PlanOutput, repair: &[PoseRepair]) -> V
         "phases": { "initial": out.initial.summary, "collision_free": out.collision_free.summary },
         "per_frame": { "t": out.times, "final": out.final_.per_frame },
         "phase2": out.phase2,
-        "phase3": { "iterations": out.phase3_iterations, "stop": out.phase3_stop, "worst": out.phase3, "final_forces": out.final_forces, "reoptimised_segments": out.reoptimised_segments },
+        "phase3": { "iterations": out.phase3_iterations, "stop": out.phase3_stop, "worst": out.phase3, "final_forces": out.final_forces, "reoptimised_segments": out.reoptimised_segments, "start": if out.phase3_from_previous { "previous_plan" } else { "phase2" } },
         "repair": repair,
         "cancelled": out.cancelled,
     })

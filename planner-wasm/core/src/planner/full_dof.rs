@@ -286,6 +286,10 @@ pub struct FullDofProblem<'a> {
     pub fixed_keyframes: &'a [bool],
     /// The previous plan's force coefficients (a warm start's), for the intervals held whole.
     pub kept_forces: Option<&'a ForceCoefficients>,
+    /// A second starting point (a warm start's: the previous plan moved by the edit), equal to
+    /// the initial trajectory at the held keyframes; its forces are `kept_forces` where those
+    /// have the same contacts. Phase 3 starts from whichever of the two costs less.
+    pub warm_guess: Option<&'a Trajectory>,
 }
 
 /// Friction-pyramid coefficients of phase 3's forces (in units of m·g), per keyframe interval and
@@ -351,6 +355,8 @@ pub struct FullDofResult {
     /// Why it stopped before the optimiser would have, if it did (the report's stop is then
     /// `Interrupted`, as for a cancel).
     pub early_stop: Option<EarlyStop>,
+    /// It started from `FullDofProblem::warm_guess`, not from the initial trajectory.
+    pub from_warm_guess: bool,
 }
 
 /// A stop of phase 3 on its own quality, not the optimiser's.
@@ -1275,6 +1281,20 @@ pub fn full_dof(
             (lower[nk + b], upper[nk + b]) = (x[nk + b], x[nk + b]);
         }
     }
+    let from_warm_guess = problem.warm_guess.is_some_and(|guess| {
+        let mut xg = vec![0.0; n];
+        xg[..nk].copy_from_slice(&obj.vars.gather(guess));
+        obj.initial_forces(&mut xg);
+        if let Some(kept) = problem.kept_forces {
+            obj.copy_forces(kept, &mut xg, |_| true);
+        }
+        project_into(&mut xg, &lower, &upper);
+        let better = obj.evaluate(&xg, None).0 < obj.evaluate(&x, None).0;
+        if better {
+            x = xg;
+        }
+        better
+    });
     let last = Cell::new(FullDofStats::default());
     // The stats of the optimiser's current iterate (from its evaluation: the result's need not
     // be measured again), unknown until a first evaluation has ended.
@@ -1411,6 +1431,13 @@ pub fn full_dof(
         stats,
         report,
         early_stop: early_stop.get(),
+        from_warm_guess,
+    }
+}
+
+fn project_into(x: &mut [f64], lower: &[f64], upper: &[f64]) {
+    for ((v, lo), hi) in x.iter_mut().zip(lower).zip(upper) {
+        *v = v.clamp(*lo, *hi);
     }
 }
 
@@ -1598,6 +1625,7 @@ mod standing {
             sample_times: &s.times,
             fixed_keyframes: &[],
             kept_forces: None,
+            warm_guess: None,
         }
     }
 
@@ -1895,6 +1923,40 @@ mod standing {
             };
             standing_still_balances(&s, &settings);
         }
+    }
+
+    #[test]
+    fn phase_3_starts_from_a_warm_guess_only_when_it_costs_less() {
+        // The pelvis 4 cm forward; phase 3 balances it. Started again with that result as the
+        // guess it takes the guess, whose forces it re-solves, and is done at once; with a guess
+        // that puts the pelvis 20 cm forward it keeps the initial trajectory.
+        let s = setup(DVec3::new(0.04, 0.0, 0.0));
+        let settings = FullDofSettings::default();
+        let first = unbounded(|c| full_dof(&problem(&s), &s.initial, &settings, c));
+        assert!(!first.from_warm_guess);
+        let run = |guess: &Trajectory| {
+            let p = FullDofProblem {
+                warm_guess: Some(guess),
+                kept_forces: Some(&first.coefficients),
+                ..problem(&s)
+            };
+            unbounded(|c| full_dof(&p, &s.initial, &settings, c))
+        };
+        let again = run(&first.trajectory);
+        assert!(again.from_warm_guess);
+        assert!(
+            again.report.iterations < first.report.iterations / 4,
+            "{:?} against {:?}",
+            again.report,
+            first.report
+        );
+        assert!(again.stats.max_force_residual <= settings.stop_force_residual);
+        let mut far = s.initial.clone();
+        let x = s.model.root.translation[0];
+        for k in 0..far.len() {
+            far.q[k * far.nv + x] += 0.2;
+        }
+        assert!(!run(&far).from_warm_guess);
     }
 
     #[test]

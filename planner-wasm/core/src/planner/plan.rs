@@ -52,6 +52,8 @@ pub struct WarmStart {
     pub durations: Vec<f64>,
     /// Its output frame count.
     pub frames: usize,
+    /// Its phase-1 trajectory (keyframes): what the edit changed is the difference from this.
+    pub initial: Trajectory,
     /// Its final trajectory (keyframes).
     pub trajectory: Trajectory,
     /// Its collision-free trajectory (phase 2) and phase-2 reports, per segment.
@@ -68,6 +70,7 @@ impl WarmStart {
             key_poses: out.key_poses.clone(),
             durations: out.durations.clone(),
             frames: out.times.len(),
+            initial: out.initial.trajectory.clone(),
             trajectory: out.final_.trajectory.clone(),
             collision_free: out.collision_free.trajectory.clone(),
             phase2: out.phase2.clone(),
@@ -211,6 +214,9 @@ pub struct PlanOutput {
     pub diagnostics: Vec<String>,
     /// Segments phase 3 optimised (all of them, unless a warm start kept some).
     pub reoptimised_segments: Vec<usize>,
+    /// Phase 3 started those segments from the previous plan moved by the edit (a warm start's
+    /// guess, when it cost less than phase 2's motion).
+    pub phase3_from_previous: bool,
     /// The key poses planned through, after hold consolidation (for a later warm start).
     #[serde(skip)]
     pub key_poses: Vec<RepairedPose>,
@@ -406,6 +412,23 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     if let Some(w) = input.warm.filter(|_| kept.contains(&true)) {
         warm_copy(&mut start3, &w.trajectory, true);
     }
+    // Phase 3 may start the segments it re-plans from the previous plan too, moved by what the
+    // edit changed in phase 1 (a turned head, a dragged hand): near its optimum when the edit is
+    // small. It takes that start when it costs less than phase 2's.
+    let warm_guess = input.warm.filter(|_| kept.contains(&true)).map(|w| {
+        let mut guess = start3.clone();
+        for k in (0..guess.len()).filter(|&k| !fixed[k]) {
+            for (into, was, now, then) in [
+                (&mut guess.q, &w.trajectory.q, &initial.q, &w.initial.q),
+                (&mut guess.qd, &w.trajectory.qd, &initial.qd, &w.initial.qd),
+            ] {
+                for c in k * nv..(k + 1) * nv {
+                    into[c] = was[c] + (now[c] - then[c]);
+                }
+            }
+        }
+        guess
+    });
     let p3 = FullDofProblem {
         model,
         scene: input.scene,
@@ -420,6 +443,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
             .warm
             .filter(|_| kept.contains(&true))
             .map(|w| &w.forces),
+        warm_guess: warm_guess.as_ref(),
     };
     // A cancel (or the end of the budget) before phase 3 keeps the collision-free motion as the
     // final one: phase 3's set-up alone (a force solve at every sample) takes longer than a
@@ -510,6 +534,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         regrasps,
         times,
         reoptimised_segments: (0..n - 1).filter(|&s| !kept[s]).collect(),
+        phase3_from_previous: result.as_ref().is_some_and(|r| r.from_warm_guess),
         key_poses: input.poses.to_vec(),
         durations: input.durations.to_vec(),
     })
