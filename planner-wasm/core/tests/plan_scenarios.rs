@@ -304,6 +304,25 @@ fn a_warm_re_plan_after_a_local_edit_changes_only_the_segments_it_touches() {
     // phase 3 than phase 2's motion.
     assert!(second.phase3_from_previous);
     assert!(!first.phase3_from_previous);
+    // The frames it moved through as the first plan did were copied from that plan's
+    // snapshots; measured afresh (a warm start whose contact points differ copies none) they
+    // are the same, to the bit.
+    let mut measuring = WarmStart::of(&first);
+    measuring.points.clear();
+    let fresh = unbounded(|c| plan_scenario_warm(&sc, &params, Some(&measuring), c))
+        .unwrap()
+        .output;
+    assert_eq!(fresh.samples, second.samples);
+    for (a, b) in [
+        (&fresh.initial, &second.initial),
+        (&fresh.collision_free, &second.collision_free),
+        (&fresh.final_, &second.final_),
+    ] {
+        assert_eq!(a.per_frame, b.per_frame);
+        assert_eq!(a.summary, b.summary);
+        assert_eq!(a.contacts, b.contacts);
+        assert_eq!(a.display, b.display);
+    }
     // Phase 2 did not run again on the kept segments: their reports are the first plan's.
     for s in (0..n - 1).filter(|s| !second.reoptimised_segments.contains(s)) {
         assert_eq!(second.phase2[s], first.phase2[s], "segment {s}");

@@ -1061,8 +1061,9 @@ impl<'p, 'a> Objective<'p, 'a> {
     }
 
     /// Initial β: per interval end, the friction-pyramid forces that best balance the motion
-    /// (`contact_forces`), shared values averaged.
-    fn initial_forces(&self, x: &mut [f64]) {
+    /// (`contact_forces`), shared values averaged; intervals `skip(k)` are left out (their β
+    /// come from elsewhere: a warm start's).
+    fn initial_forces(&self, x: &mut [f64], skip: impl Fn(usize) -> bool) {
         let p = self.p;
         let model = p.model;
         let mut w = self.work();
@@ -1076,7 +1077,7 @@ impl<'p, 'a> Objective<'p, 'a> {
         let mut sum = vec![0.0; self.forces.count];
         let mut count = vec![0usize; self.forces.count];
         for k in 0..p.held.len() {
-            if p.held[k].is_empty() {
+            if p.held[k].is_empty() || skip(k) {
                 continue;
             }
             for (end, t) in [(false, w.traj.times[k]), (true, w.traj.times[k + 1])] {
@@ -1153,16 +1154,19 @@ impl<'p, 'a> Objective<'p, 'a> {
         self.copy_forces(kept, x, |k| self.held_whole[k]);
     }
 
+    /// Whether interval k holds the same contact points in `from` as here.
+    fn same_points(&self, from: &ForceCoefficients, k: usize) -> bool {
+        from.points
+            .get(k)
+            .is_some_and(|p| p.iter().copied().eq(self.p.held[k].iter().map(|h| h.point)))
+    }
+
     /// Copies `from`'s coefficients into x's β block for the intervals `k` with `wanted(k)`
     /// whose contacts are the same in both.
     fn copy_forces(&self, from: &ForceCoefficients, x: &mut [f64], wanted: impl Fn(usize) -> bool) {
         let (kept, off, ne) = (from, self.vars.len(), self.forces.edges);
-        for (k, held) in self.p.held.iter().enumerate() {
-            let same = kept
-                .points
-                .get(k)
-                .is_some_and(|p| p.iter().copied().eq(held.iter().map(|h| h.point)));
-            if !wanted(k) || !same {
+        for k in 0..self.p.held.len() {
+            if !wanted(k) || !self.same_points(kept, k) {
                 continue;
             }
             for (idx, from) in [
@@ -1252,7 +1256,10 @@ pub fn full_dof(
     let n = obj.n_vars();
     let mut x = vec![0.0; n];
     x[..obj.vars.len()].copy_from_slice(&obj.vars.gather(initial));
-    obj.initial_forces(&mut x);
+    // The intervals held whole take a warm start's forces (where it has them), not new ones.
+    let kept_whole =
+        |k: usize| obj.held_whole[k] && problem.kept_forces.is_some_and(|f| obj.same_points(f, k));
+    obj.initial_forces(&mut x, kept_whole);
     if let Some(kept) = problem.kept_forces {
         obj.copy_kept_forces(kept, &mut x);
     }
@@ -1284,7 +1291,8 @@ pub fn full_dof(
     let from_warm_guess = problem.warm_guess.is_some_and(|guess| {
         let mut xg = vec![0.0; n];
         xg[..nk].copy_from_slice(&obj.vars.gather(guess));
-        obj.initial_forces(&mut xg);
+        let kept = |k: usize| problem.kept_forces.is_some_and(|f| obj.same_points(f, k));
+        obj.initial_forces(&mut xg, kept);
         if let Some(kept) = problem.kept_forces {
             obj.copy_forces(kept, &mut xg, |_| true);
         }
@@ -1454,7 +1462,7 @@ mod tests {
         let obj = Objective::new(problem, initial, settings);
         let mut x = vec![0.0; obj.n_vars()];
         x[..obj.vars.len()].copy_from_slice(&obj.vars.gather(initial));
-        obj.initial_forces(&mut x);
+        obj.initial_forces(&mut x, |_| false);
         // Perturb so that every term is active.
         for (i, v) in x.iter_mut().enumerate() {
             *v += 1e-3 * ((i * 7919 % 13) as f64 - 6.0);
@@ -1477,7 +1485,7 @@ mod tests {
         let obj = Objective::new(problem, initial, settings);
         let mut x = vec![0.0; obj.n_vars()];
         x[..obj.vars.len()].copy_from_slice(&obj.vars.gather(initial));
-        obj.initial_forces(&mut x);
+        obj.initial_forces(&mut x, |_| false);
         for (i, v) in x.iter_mut().enumerate() {
             *v += 1e-3 * ((i * 7919 % 13) as f64 - 6.0);
         }

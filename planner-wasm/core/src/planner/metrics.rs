@@ -62,6 +62,10 @@ pub struct FrameMetrics {
     pub torque_worst_joint: Vec<Option<usize>>,
     /// Σ τ² over actuated joints (N²·m²).
     pub torque_cost: Vec<f64>,
+    /// (joint, |τ| / effort) of each actuated joint over its torque limit (what
+    /// `torque_limit_violations` counts and the summary's `torque_limit_by_joint` adds up).
+    #[serde(skip)]
+    pub torque_over: Vec<Vec<(usize, f64)>>,
 }
 
 /// Maxima, RMS and counts over all frames (the `metrics` object of result.json).
@@ -272,6 +276,76 @@ pub struct Measurement {
     pub display: DisplayFrames,
 }
 
+/// The frames of an earlier measurement (at the same times, of the same problem) that are
+/// taken as they are instead of being measured again: frame i when `copy[i]`.
+pub struct Reuse<'a> {
+    pub per_frame: &'a FrameMetrics,
+    pub contacts: &'a [FrameContacts],
+    pub display: &'a DisplayFrames,
+    pub copy: &'a [bool],
+}
+
+impl Reuse<'_> {
+    /// Frame i as `measure_frame` gave it.
+    fn frame(&self, i: usize) -> (FrameRow, FrameContacts, (Vec<f64>, DVec3)) {
+        let m = self.per_frame;
+        let row = FrameRow {
+            penetration: m.penetration_m[i],
+            contact_limb_penetration: m.contact_limb_penetration_m[i],
+            self_penetration: m.self_penetration_m[i],
+            force_residual_pct: m.force_residual_pct_weight[i],
+            moment_residual: m.moment_residual_nm[i],
+            cone: m.friction_cone_violations[i],
+            pull: m.pull_violations[i],
+            slip: m.contact_slip_m[i],
+            limit_violations: m.joint_limit_violations[i],
+            limit_excess: m.joint_limit_excess[i],
+            torque_over: m.torque_over[i].clone(),
+            torque_ratio: m.torque_ratio[i],
+            torque_worst_joint: m.torque_worst_joint[i],
+            torque_cost: m.torque_cost[i],
+        };
+        let per = self.display.body_poses.len() / m.penetration_m.len().max(1);
+        let c = &self.display.com[3 * i..3 * i + 3];
+        (
+            row,
+            self.contacts[i].clone(),
+            (
+                self.display.body_poses[per * i..per * (i + 1)].to_vec(),
+                DVec3::new(c[0], c[1], c[2]),
+            ),
+        )
+    }
+}
+
+/// Per frame at `times`: whether `now` moves through it exactly as `was` did (the same two
+/// keyframes, times, q and q̇, on either side of it) in a keyframe interval whose contacts and
+/// forces `same_interval` vouches for, so that its measurement can be copied (`Reuse`). None
+/// when the two have different keyframe counts.
+pub fn unchanged_frames(
+    now: &Trajectory,
+    was: &Trajectory,
+    times: &[f64],
+    same_interval: impl Fn(usize) -> bool,
+) -> Vec<bool> {
+    let nv = now.nv;
+    let comparable = now.len() == was.len() && nv == was.nv && now.len() >= 2;
+    let same_key = |k: usize| {
+        now.times[k] == was.times[k]
+            && now.q[k * nv..(k + 1) * nv] == was.q[k * nv..(k + 1) * nv]
+            && now.qd[k * nv..(k + 1) * nv] == was.qd[k * nv..(k + 1) * nv]
+    };
+    times
+        .iter()
+        .map(|&t| {
+            comparable && {
+                let (k, _) = now.locate(t);
+                same_interval(k) && same_key(k) && same_key(k + 1)
+            }
+        })
+        .collect()
+}
+
 /// Measures `traj` at `times`. Frames are measured in parallel, each on its own (a frame's
 /// numbers do not depend on the others or on the thread count).
 pub fn measure(
@@ -280,8 +354,20 @@ pub fn measure(
     times: &[f64],
     forces: ForceSource,
 ) -> Measurement {
+    measure_reusing(p, traj, times, forces, None)
+}
+
+/// `measure`, taking the frames `reuse` holds from it.
+pub fn measure_reusing(
+    p: &MetricsProblem,
+    traj: &Trajectory,
+    times: &[f64],
+    forces: ForceSource,
+    reuse: Option<Reuse>,
+) -> Measurement {
+    let frames: Vec<usize> = (0..times.len()).collect();
     let rows = par_map_init(
-        times,
+        &frames,
         || Workspace {
             data: Data::new(p.model),
             col: CollisionWorkspace::default(),
@@ -289,7 +375,10 @@ pub fn measure(
             contacts: vec![],
             rows: TorqueRows::default(),
         },
-        |w, &t| measure_frame(p, traj, t, &forces, w),
+        |w, &i| match &reuse {
+            Some(r) if r.copy[i] => r.frame(i),
+            _ => measure_frame(p, traj, times[i], &forces, w),
+        },
     );
     let mut m = FrameMetrics::default();
     // Per joint: frames over the limit, the largest ratio.
@@ -317,6 +406,7 @@ pub fn measure(
             by_joint[j].0 += 1;
             by_joint[j].1 = by_joint[j].1.max(ratio);
         }
+        m.torque_over.push(r.torque_over);
         frames.push(fc);
     }
     let summary = summarize(p.model, &m, &by_joint);
@@ -608,6 +698,81 @@ mod tests {
             "{counted:?}"
         );
         assert_eq!(counted.contact_limb_penetration_m[0], 0.0);
+    }
+
+    #[test]
+    fn frames_an_edit_did_not_move_are_copied_as_they_would_be_measured() {
+        // Standing on both soles, four keyframes swaying the hips; then the last keyframe is
+        // moved. The frames of the first two intervals are copied from the first measurement,
+        // those of the last are measured again, and the whole is what a fresh measurement of
+        // the moved motion gives, to the bit.
+        let (model, points, _, _, _) = standing();
+        let nv = model.nv();
+        let x = model.root.translation[0];
+        let (times, mut q) = (vec![0.0, 0.4, 0.8, 1.2], vec![0.0; 4 * nv]);
+        for (k, dx) in [0.0, 0.02, -0.01, 0.015].into_iter().enumerate() {
+            q[k * nv + x] = dx;
+        }
+        let was = Trajectory::new(nv, times, q, vec![0.0; 4 * nv]).unwrap();
+        let mut data = Data::new(&model);
+        forward_kinematics(&model, &mut data, &was.q[..nv]);
+        let held: Vec<HeldContact> = points
+            .iter()
+            .enumerate()
+            .map(|(i, bp)| HeldContact {
+                point: i,
+                target: data.omi[bp.joint].transform_point3(bp.local),
+                normal: DVec3::Z,
+                grip: false,
+            })
+            .collect();
+        let scene = Scene::ground_plane(-0.01).unwrap();
+        let pairs = SelfCollisionPairs::new(&model);
+        let (held, skip) = (vec![held; 3], vec![vec![false; model.capsules.len()]; 3]);
+        let problem = MetricsProblem {
+            model: &model,
+            scene: &scene,
+            pairs: &pairs,
+            points: &points,
+            held: &held,
+            skip_scene: &skip,
+            friction: 0.8,
+            torque_margin: 0.04,
+        };
+        let frames: Vec<f64> = (0..25).map(|i| 1.2 * i as f64 / 24.0).collect();
+        let first = measure(&problem, &was, &frames, ForceSource::BestPerFrame);
+        let mut now = was.clone();
+        now.q[3 * nv + x] += 0.03;
+        let copy = unchanged_frames(&now, &was, &frames, |_| true);
+        // The frames in the first two intervals (t up to 0.8 s; which interval a frame at 0.8
+        // falls in is the trajectory's `locate`).
+        let first_two: Vec<bool> = frames.iter().map(|&t| was.locate(t).0 < 2).collect();
+        assert_eq!(copy, first_two);
+        assert_eq!(copy.iter().filter(|&&c| c).count(), 17);
+        let reuse = Reuse {
+            per_frame: &first.per_frame,
+            contacts: &first.contacts,
+            display: &first.display,
+            copy: &copy,
+        };
+        let reused = measure_reusing(
+            &problem,
+            &now,
+            &frames,
+            ForceSource::BestPerFrame,
+            Some(reuse),
+        );
+        let fresh = measure(&problem, &now, &frames, ForceSource::BestPerFrame);
+        assert_eq!(reused.per_frame, fresh.per_frame);
+        assert_eq!(reused.summary, fresh.summary);
+        assert_eq!(reused.contacts, fresh.contacts);
+        assert_eq!(reused.display, fresh.display);
+        assert_ne!(fresh.per_frame, first.per_frame, "the edit shows");
+        // An interval the caller does not vouch for (other contacts or forces) is measured.
+        let but_first = unchanged_frames(&now, &was, &frames, |k| k != 0);
+        for (i, &t) in frames.iter().enumerate() {
+            assert_eq!(but_first[i], copy[i] && was.locate(t).0 != 0, "frame {i}");
+        }
     }
 
     #[test]

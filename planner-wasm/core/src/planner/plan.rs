@@ -9,10 +9,11 @@ use crate::planner::collision_free::{collision_free, CollisionFreeProblem, Segme
 use crate::planner::control::{Control, Progress};
 use crate::planner::display::DisplayFrames;
 use crate::planner::full_dof::{
-    full_dof, BodyPoint, ForceCoefficients, FullDofProblem, FullDofStats,
+    full_dof, BodyPoint, ForceCoefficients, FullDofProblem, FullDofStats, HeldContact,
 };
 use crate::planner::metrics::{
-    measure, ForceSource, FrameContacts, FrameMetrics, MetricsProblem, SummaryMetrics,
+    measure_reusing, unchanged_frames, ForceSource, FrameContacts, FrameMetrics, MetricsProblem,
+    Reuse, SummaryMetrics,
 };
 use crate::planner::min_jerk::{min_jerk, KeyPoses};
 use crate::planner::params::PlanParams;
@@ -52,15 +53,24 @@ pub struct WarmStart {
     pub durations: Vec<f64>,
     /// Its output frame count.
     pub frames: usize,
-    /// Its phase-1 trajectory (keyframes): what the edit changed is the difference from this.
-    pub initial: Trajectory,
-    /// Its final trajectory (keyframes).
-    pub trajectory: Trajectory,
-    /// Its collision-free trajectory (phase 2) and phase-2 reports, per segment.
-    pub collision_free: Trajectory,
+    /// Its three snapshots: phase 1's trajectory (what an edit changed is the difference from
+    /// it), phase 2's and the final one, each with what was measured of it at every frame (a
+    /// re-plan copies the frames it moves through as they were).
+    pub initial: Snapshot,
+    pub collision_free: Snapshot,
+    pub final_: Snapshot,
+    /// Where its final forces came from (its final frames are copied only into a re-plan
+    /// whose forces come from the same).
+    pub final_forces: FinalForces,
+    /// Its phase-2 reports, per segment.
     pub phase2: Vec<SegmentReport>,
     /// Its phase-3 forces, held in the keyframe intervals a re-plan keeps.
     pub forces: ForceCoefficients,
+    /// Its contact points, and per keyframe interval the contacts held and the capsules left
+    /// out of the scene cost (a frame is copied only where they are the same).
+    pub points: Vec<BodyPoint>,
+    pub held: Vec<Vec<HeldContact>>,
+    pub skip_scene: Vec<Vec<bool>>,
 }
 
 impl WarmStart {
@@ -70,11 +80,15 @@ impl WarmStart {
             key_poses: out.key_poses.clone(),
             durations: out.durations.clone(),
             frames: out.times.len(),
-            initial: out.initial.trajectory.clone(),
-            trajectory: out.final_.trajectory.clone(),
-            collision_free: out.collision_free.trajectory.clone(),
+            initial: out.initial.clone(),
+            collision_free: out.collision_free.clone(),
+            final_: out.final_.clone(),
+            final_forces: out.final_forces,
             phase2: out.phase2.clone(),
             forces: out.force_coefficients.clone(),
+            points: out.points.clone(),
+            held: out.held.clone(),
+            skip_scene: out.skip_scene.clone(),
         }
     }
 
@@ -212,6 +226,11 @@ pub struct PlanOutput {
     pub regrasps: Vec<Regrasp>,
     /// Plain-language findings about the problem (segments nothing holds, unmet contacts).
     pub diagnostics: Vec<String>,
+    /// Per keyframe interval: the contacts held and the capsules left out of the scene cost.
+    #[serde(skip)]
+    pub held: Vec<Vec<HeldContact>>,
+    #[serde(skip)]
+    pub skip_scene: Vec<Vec<bool>>,
     /// Segments phase 3 optimised (all of them, unless a warm start kept some).
     pub reoptimised_segments: Vec<usize>,
     /// Phase 3 started those segments from the previous plan moved by the edit (a warm start's
@@ -338,8 +357,26 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         friction: params.friction,
         torque_margin: params.full_dof.torque_margin,
     };
-    let snap = |traj: &Trajectory, src: ForceSource| {
-        let m = measure(&mp, traj, &times, src);
+    // A warm start's snapshots hold the frames a re-plan moves through as they were: those
+    // are copied (`metrics::unchanged_frames`), in intervals whose contacts are the same.
+    let prev = input
+        .warm
+        .filter(|w| w.frames == input.frames && w.points == schedule.points);
+    let same_contacts = |k: usize| {
+        prev.is_some_and(|w| w.held.get(k) == held.get(k) && w.skip_scene.get(k) == skip.get(k))
+    };
+    let snap = |traj: &Trajectory,
+                src: ForceSource,
+                was: Option<&Snapshot>,
+                same: &dyn Fn(usize) -> bool| {
+        let copy = was.map(|w| unchanged_frames(traj, &w.trajectory, &times, same));
+        let reuse = was.zip(copy.as_deref()).map(|(w, copy)| Reuse {
+            per_frame: &w.per_frame,
+            contacts: &w.contacts,
+            display: &w.display,
+            copy,
+        });
+        let m = measure_reusing(&mp, traj, &times, src, reuse);
         Snapshot {
             trajectory: traj.clone(),
             summary: m.summary,
@@ -348,13 +385,18 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
             display: m.display,
         }
     };
-    let initial_snap = snap(&initial, ForceSource::BestPerFrame);
+    let initial_snap = snap(
+        &initial,
+        ForceSource::BestPerFrame,
+        prev.map(|w| &w.initial),
+        &same_contacts,
+    );
     let t1m = (control.now)();
 
     // Segments a warm start keeps: phase 2 takes their collision-free keyframes from it, phase 3
     // holds its final keyframes there.
     let kept = match input.warm {
-        Some(w) if w.trajectory.len() == initial.len() && w.trajectory.nv == nv => {
+        Some(w) if w.final_.trajectory.len() == initial.len() && w.final_.trajectory.nv == nv => {
             w.kept_segments(input.poses, input.durations, input.frames)
         }
         _ => vec![false; n - 1],
@@ -378,7 +420,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     };
     let mut initial2 = initial.clone();
     if let Some(w) = input.warm.filter(|_| kept.contains(&true)) {
-        warm_copy(&mut initial2, &w.collision_free, false);
+        warm_copy(&mut initial2, &w.collision_free.trajectory, false);
     }
     let p2 = CollisionFreeProblem {
         model,
@@ -398,7 +440,12 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         }
     }
     let t2 = (control.now)();
-    let cf_snap = snap(&collision_free_traj, ForceSource::BestPerFrame);
+    let cf_snap = snap(
+        &collision_free_traj,
+        ForceSource::BestPerFrame,
+        prev.map(|w| &w.collision_free),
+        &same_contacts,
+    );
     let t2m = (control.now)();
 
     // Phase 3, from the previous plan where a warm start keeps a segment.
@@ -410,17 +457,22 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         }
     }
     if let Some(w) = input.warm.filter(|_| kept.contains(&true)) {
-        warm_copy(&mut start3, &w.trajectory, true);
+        warm_copy(&mut start3, &w.final_.trajectory, true);
     }
     // Phase 3 may start the segments it re-plans from the previous plan too, moved by what the
     // edit changed in phase 1 (a turned head, a dragged hand): near its optimum when the edit is
     // small. It takes that start when it costs less than phase 2's.
     let warm_guess = input.warm.filter(|_| kept.contains(&true)).map(|w| {
-        let mut guess = start3.clone();
+        let (mut guess, was) = (start3.clone(), &w.final_.trajectory);
         for k in (0..guess.len()).filter(|&k| !fixed[k]) {
             for (into, was, now, then) in [
-                (&mut guess.q, &w.trajectory.q, &initial.q, &w.initial.q),
-                (&mut guess.qd, &w.trajectory.qd, &initial.qd, &w.initial.qd),
+                (&mut guess.q, &was.q, &initial.q, &w.initial.trajectory.q),
+                (
+                    &mut guess.qd,
+                    &was.qd,
+                    &initial.qd,
+                    &w.initial.trajectory.qd,
+                ),
             ] {
                 for c in k * nv..(k + 1) * nv {
                     into[c] = was[c] + (now[c] - then[c]);
@@ -458,13 +510,38 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     // cancel waits only for the planned forces' measurement.
     let (final_snap, final_forces) = match &result {
         Some(r) if control.should_stop() => (
-            snap(&r.trajectory, ForceSource::Planned(&r.forces)),
+            snap(
+                &r.trajectory,
+                ForceSource::Planned(&r.forces),
+                None,
+                &|_| false,
+            ),
             FinalForces::Planned,
         ),
-        Some(r) => (
-            snap(&r.trajectory, ForceSource::Resolved(&r.forces)),
-            FinalForces::Resolved,
-        ),
+        Some(r) => {
+            // Copied where the interval's forces are the previous plan's too (phase 3 held them).
+            let same_forces = |k: usize| {
+                let (a, b) = (&r.coefficients, prev.map(|w| &w.forces));
+                same_contacts(k)
+                    && b.is_some_and(|b| {
+                        a.points.get(k) == b.points.get(k)
+                            && a.start.get(k) == b.start.get(k)
+                            && a.end.get(k) == b.end.get(k)
+                    })
+            };
+            let was = prev
+                .filter(|w| w.final_forces == FinalForces::Resolved)
+                .map(|w| &w.final_);
+            (
+                snap(
+                    &r.trajectory,
+                    ForceSource::Resolved(&r.forces),
+                    was,
+                    &same_forces,
+                ),
+                FinalForces::Resolved,
+            )
+        }
         None => (cf_snap.clone(), FinalForces::Best),
     };
     let samples = times
@@ -534,6 +611,8 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         regrasps,
         times,
         reoptimised_segments: (0..n - 1).filter(|&s| !kept[s]).collect(),
+        held,
+        skip_scene: skip,
         phase3_from_previous: result.as_ref().is_some_and(|r| r.from_warm_guess),
         key_poses: input.poses.to_vec(),
         durations: input.durations.to_vec(),
