@@ -305,14 +305,20 @@ fn a_warm_re_plan_after_a_local_edit_changes_only_the_segments_it_touches() {
     assert!(second.phase3_from_previous);
     assert!(!first.phase3_from_previous);
     // The frames it moved through as the first plan did were copied from that plan's
-    // snapshots; measured afresh (a warm start whose contact points differ copies none) they
-    // are the same, to the bit.
+    // snapshots, and the key poses the edit did not reach consolidated as they were; measured
+    // and consolidated afresh (a warm start whose contact points and given poses differ copies
+    // neither) they are the same, to the bit.
     let mut measuring = WarmStart::of(&first);
     measuring.points.clear();
+    measuring.input_poses.clear();
     let fresh = unbounded(|c| plan_scenario_warm(&sc, &params, Some(&measuring), c))
         .unwrap()
         .output;
     assert_eq!(fresh.samples, second.samples);
+    assert_eq!(fresh.key_poses, second.key_poses);
+    assert_eq!(fresh.snapped_holds, second.snapped_holds);
+    assert_eq!(fresh.realigned_holds, second.realigned_holds);
+    assert_eq!(fresh.stuck_holds, second.stuck_holds);
     for (a, b) in [
         (&fresh.initial, &second.initial),
         (&fresh.collision_free, &second.collision_free),

@@ -53,6 +53,12 @@ pub struct WarmStart {
     pub durations: Vec<f64>,
     /// Its output frame count.
     pub frames: usize,
+    /// The poses it was given, before hold consolidation, and what consolidation found
+    /// (`PlanOutput::snapped_holds`, `realigned_holds`, `stuck_holds`).
+    pub input_poses: Vec<RepairedPose>,
+    pub snapped_holds: Vec<(usize, Limb, f64)>,
+    pub realigned_holds: Vec<(usize, Limb, f64, f64)>,
+    pub stuck_holds: Vec<Regrasp>,
     /// Its three snapshots: phase 1's trajectory (what an edit changed is the difference from
     /// it), phase 2's and the final one, each with what was measured of it at every frame (a
     /// re-plan copies the frames it moves through as they were).
@@ -78,6 +84,10 @@ impl WarmStart {
     pub fn of(out: &PlanOutput) -> WarmStart {
         WarmStart {
             key_poses: out.key_poses.clone(),
+            input_poses: out.input_poses.clone(),
+            snapped_holds: out.snapped_holds.clone(),
+            realigned_holds: out.realigned_holds.clone(),
+            stuck_holds: out.stuck_holds.clone(),
             durations: out.durations.clone(),
             frames: out.times.len(),
             initial: out.initial.clone(),
@@ -220,6 +230,13 @@ pub struct PlanOutput {
     /// (pose, limb, largest change of the limb's own joints from the previous pose before and
     /// after, rad).
     pub realigned_holds: Vec<(usize, Limb, f64, f64)>,
+    /// The poses given to the plan (before hold consolidation) and every hold consolidation
+    /// found it could not keep (`regrasps` holds those the schedule lets go): what a warm
+    /// start needs to consolidate again only the poses an edit reached.
+    #[serde(skip)]
+    pub input_poses: Vec<RepairedPose>,
+    #[serde(skip)]
+    pub stuck_holds: Vec<Regrasp>,
     /// Holds released for a regrasp: the limb leaves its hold and comes back to it within the
     /// segment, because the two key poses hold it on arm (or leg) configurations that no motion
     /// keeping it on the hold joins.
@@ -288,8 +305,17 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         }
     }
     let params = input.params;
+    let given = input.poses;
+    let memo = input.warm.map(|w| Consolidated {
+        inputs: &w.input_poses,
+        poses: &w.key_poses,
+        snapped: &w.snapped_holds,
+        realigned: &w.realigned_holds,
+        stuck: &w.stuck_holds,
+    });
     let (consolidated, snapped, realigned, stuck) =
-        consolidate_holds(model, input.scene, input.poses, params);
+        consolidate_holds(model, input.scene, input.poses, params, memo);
+    let stuck_all = stuck.clone();
     let input = &PlanInput {
         poses: &consolidated,
         ..*input
@@ -608,6 +634,8 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         diagnostics,
         snapped_holds: snapped,
         realigned_holds: realigned,
+        input_poses: given.to_vec(),
+        stuck_holds: stuck_all,
         regrasps,
         times,
         reoptimised_segments: (0..n - 1).filter(|&s| !kept[s]).collect(),
@@ -729,7 +757,7 @@ pub fn contact_schedule(
     poses: &[RepairedPose],
     params: &PlanParams,
 ) -> ContactSchedule {
-    let (consolidated, _, _, stuck) = consolidate_holds(model, scene, poses, params);
+    let (consolidated, _, _, stuck) = consolidate_holds(model, scene, poses, params, None);
     schedule_of(model, &consolidated, &stuck, params)
 }
 
@@ -744,6 +772,15 @@ fn schedule_of(
     ContactSchedule::new(model, consolidated, &params.grip_limbs, &candidates)
 }
 
+/// A previous consolidation: the poses it was given and what it made of them.
+struct Consolidated<'a> {
+    inputs: &'a [RepairedPose],
+    poses: &'a [RepairedPose],
+    snapped: &'a [(usize, Limb, f64)],
+    realigned: &'a [(usize, Limb, f64, f64)],
+    stuck: &'a [Regrasp],
+}
+
 /// Makes holds consistent across key poses: where a limb is active at poses j and j+1 with
 /// placements (patch centres) less than `HOLD_SNAP_DISTANCE` apart, pose j+1 takes pose j's
 /// targets, and inverse kinematics on that limb's own chain moves the pose onto them.
@@ -755,13 +792,15 @@ fn schedule_of(
 /// Then every limb held from pose j to j+1 is kept on pose j's branch (`realign_held_limb`).
 /// Returns the poses, the snapped holds (pose, limb, distance moved in m), the realigned limbs
 /// (pose, limb, largest joint change from the previous pose before and after, rad) and the holds
-/// no branch joins, candidates for a regrasp (see `ContactSchedule::new`).
+/// no branch joins, candidates for a regrasp (see `ContactSchedule::new`). With `memo`, a pose
+/// given as the memo's was, after a pose consolidated as the memo's was, comes out as it did.
 #[allow(clippy::type_complexity)]
 fn consolidate_holds(
     model: &Model,
     scene: &Scene,
     poses: &[RepairedPose],
     params: &PlanParams,
+    memo: Option<Consolidated>,
 ) -> (
     Vec<RepairedPose>,
     Vec<(usize, Limb, f64)>,
@@ -780,6 +819,20 @@ fn consolidate_holds(
     let mut out = poses.to_vec();
     let (mut snapped, mut realigned, mut stuck) = (vec![], vec![], vec![]);
     for j in 1..out.len() {
+        // Pose j comes from pose j as given and pose j − 1 as consolidated: where both are the
+        // memo's, so is what became of it.
+        if let Some(m) = memo.as_ref().filter(|m| {
+            m.inputs.len() == poses.len()
+                && m.poses.len() == poses.len()
+                && m.inputs[j] == poses[j]
+                && m.poses[j - 1] == out[j - 1]
+        }) {
+            out[j] = m.poses[j].clone();
+            snapped.extend(m.snapped.iter().filter(|e| e.0 == j).cloned());
+            realigned.extend(m.realigned.iter().filter(|e| e.0 == j).cloned());
+            stuck.extend(m.stuck.iter().filter(|r| r.segment + 1 == j).cloned());
+            continue;
+        }
         let mut moved_limbs = vec![];
         for c in 0..out[j].contacts.len() {
             let cur = &out[j].contacts[c];
@@ -1190,6 +1243,7 @@ mod tests {
             &crate::scene::SceneBuilder::new().build().unwrap(),
             &poses,
             &PlanParams::default(),
+            None,
         );
         assert!(stuck.is_empty(), "{stuck:?}");
         assert!(snapped.is_empty(), "the hold is the same: {snapped:?}");
@@ -1210,7 +1264,8 @@ mod tests {
     }
 
     #[test]
-    fn a_held_hand_turned_about_its_hold_at_the_next_pose_is_turned_back() {
+    fn a_held_hand_turned_about_its_hold_at_the_next_pose_is_turned_back_and_a_memo_of_it_is_reused_for_the_same_poses(
+    ) {
         // The right hand on a hold at both poses, the second pose's patch turned by 0.3 rad about
         // the hold's normal through its centre (RB-PRM samples each pose's orientation on a hold
         // anew, the centre written unchanged): held through the segment, it would pivot on the
@@ -1303,6 +1358,7 @@ mod tests {
             &crate::scene::SceneBuilder::new().build().unwrap(),
             &poses,
             &params,
+            None,
         );
         assert!(stuck.is_empty(), "{stuck:?}");
         assert_eq!(snapped.len(), 1, "{snapped:?}");
@@ -1314,5 +1370,23 @@ mod tests {
             moved(&at(&out[1].q, &mut data), &held) <= params.repair.contact_tolerance,
             "the second pose's hand is back on the first pose's patch"
         );
+
+        // Given the same poses, a memo of that consolidation is taken as it is (its record,
+        // doctored here, shows through); given a second pose it does not know, it is not.
+        let doctored = [(1, Limb::RightHand, 42.0)];
+        let memo = |inputs| Consolidated {
+            inputs,
+            poses: &out,
+            snapped: &doctored,
+            realigned: &[],
+            stuck: &[],
+        };
+        let scene = crate::scene::SceneBuilder::new().build().unwrap();
+        let again = consolidate_holds(&model, &scene, &poses, &params, Some(memo(&poses)));
+        assert_eq!((&again.0, &again.1), (&out, &doctored.to_vec()));
+        let mut other = poses.clone();
+        other[1].q[model.nv() - 1] += 0.01;
+        let fresh = consolidate_holds(&model, &scene, &poses, &params, Some(memo(&other)));
+        assert_eq!((&fresh.0, &fresh.1), (&out, &snapped));
     }
 }
