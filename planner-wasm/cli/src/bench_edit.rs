@@ -13,7 +13,6 @@ use crate::planning::{self, Run, RunOptions};
 use crate::{report, CmdResult};
 use poise_core::model::JointKind;
 use poise_core::planner::params::Solver;
-use poise_core::planner::plan::WarmStart;
 use poise_core::scenario::LoadedScenario;
 use serde_json::{json, Value};
 use std::path::PathBuf;
@@ -93,7 +92,7 @@ pub fn run(args: &Args) -> CmdResult {
         let pose = n / 2;
         let joint = head_joint(&edited)?;
         edited.poses[pose].q[joint] += args.angle;
-        let warm = planning::run_warm(&edited, &opts, Some(&WarmStart::of(&first.plan.output)))?;
+        let warm = planning::run_warm(&edited, &opts, Some(&first.plan.warm_start()))?;
         let cold = planning::run(&edited, &opts)?;
         let record = record(&sc, &first, &warm, &cold, pose, joint, args.angle);
         eprintln!(

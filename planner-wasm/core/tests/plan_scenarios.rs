@@ -283,7 +283,8 @@ fn a_warm_re_plan_after_a_local_edit_changes_only_the_segments_it_touches() {
     let mut sc = load("truck");
     let mut params = sc.spec.params.clone();
     params.full_dof.max_iterations = 40;
-    let first = plan(&sc, &params).output;
+    let first_plan = plan(&sc, &params);
+    let first = &first_plan.output;
     let n = sc.poses.len();
     assert!(n >= 5, "truck has {n} key poses");
     assert_eq!(first.reoptimised_segments, (0..n - 1).collect::<Vec<_>>());
@@ -295,25 +296,26 @@ fn a_warm_re_plan_after_a_local_edit_changes_only_the_segments_it_touches() {
         .joint_index("head_z_joint")
         .expect("rocketbox head joint");
     sc.poses[edited].q[head] += 0.2;
-    let warm = WarmStart::of(&first);
-    let second = unbounded(|c| plan_scenario_warm(&sc, &params, Some(&warm), c))
-        .unwrap()
-        .output;
+    let warm = first_plan.warm_start();
+    let second_plan = unbounded(|c| plan_scenario_warm(&sc, &params, Some(&warm), c)).unwrap();
+    let second = &second_plan.output;
     assert_eq!(second.reoptimised_segments, vec![edited - 1, edited]);
     // A head turned is a small edit: the previous plan, turned with it, is a better start for
     // phase 3 than phase 2's motion.
     assert!(second.phase3_from_previous);
     assert!(!first.phase3_from_previous);
-    // The frames it moved through as the first plan did were copied from that plan's
-    // snapshots, and the key poses the edit did not reach consolidated as they were; measured
-    // and consolidated afresh (a warm start whose contact points and given poses differ copies
-    // neither) they are the same, to the bit.
-    let mut measuring = WarmStart::of(&first);
+    // The key poses the edit did not reach were repaired and consolidated as they were, and
+    // the frames it moved through as the first plan did were copied from that plan's
+    // snapshots; repaired, consolidated and measured afresh (a warm start without the repair,
+    // whose given poses and contact points differ, copies none of it) they are the same, to
+    // the bit.
+    let mut measuring = WarmStart::of(first);
     measuring.points.clear();
     measuring.input_poses.clear();
-    let fresh = unbounded(|c| plan_scenario_warm(&sc, &params, Some(&measuring), c))
-        .unwrap()
-        .output;
+    let fresh_plan = unbounded(|c| plan_scenario_warm(&sc, &params, Some(&measuring), c)).unwrap();
+    assert_eq!(fresh_plan.repaired, second_plan.repaired);
+    assert_eq!(fresh_plan.repair, second_plan.repair);
+    let fresh = &fresh_plan.output;
     assert_eq!(fresh.samples, second.samples);
     assert_eq!(fresh.key_poses, second.key_poses);
     assert_eq!(fresh.snapped_holds, second.snapped_holds);

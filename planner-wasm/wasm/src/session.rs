@@ -491,7 +491,7 @@ impl Session {
         let json = value.to_string();
         self.warm = (!plan.output.cancelled).then(|| {
             let key = serde_json::to_string(&params).unwrap_or_default();
-            (key, Arc::new(WarmStart::of(&plan.output)))
+            (key, Arc::new(plan.warm_start()))
         });
         self.last = Some(plan);
         self.last_params = params;

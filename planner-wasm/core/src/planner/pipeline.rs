@@ -3,8 +3,8 @@
 use crate::planner::control::{Control, Progress};
 use crate::planner::params::PlanParams;
 use crate::planner::plan::{plan_repaired, PlanInput, PlanOutput, WarmStart};
-use crate::planner::problem::{PoseRepair, RepairedPose};
-use crate::planner::repair::repair;
+use crate::planner::problem::{KeyPose, PoseRepair, RepairedPose};
+use crate::planner::repair::{repair_with, RepairMemo};
 use crate::scenario::LoadedScenario;
 use crate::Result;
 
@@ -17,8 +17,28 @@ pub struct ScenarioPlan {
     pub repair: Vec<PoseRepair>,
     /// Time spent in repair (ms).
     pub repair_ms: f64,
+    /// The key poses repair was given and each one's configuration after unwrapping (for
+    /// `warm_start`).
+    pub given: Vec<KeyPose>,
+    pub unwrapped: Vec<Vec<f64>>,
     /// The plan.
     pub output: PlanOutput,
+}
+
+impl ScenarioPlan {
+    /// The warm start this plan offers a re-plan of the same scenario and parameters after an
+    /// edit: the plan's (`WarmStart::of`) and its repair's.
+    pub fn warm_start(&self) -> WarmStart {
+        WarmStart {
+            repair: Some(RepairMemo {
+                inputs: self.given.clone(),
+                unwrapped: self.unwrapped.clone(),
+                poses: self.repaired.clone(),
+                reports: self.repair.clone(),
+            }),
+            ..WarmStart::of(&self.output)
+        }
+    }
 }
 
 /// Repairs the scenario's key poses and plans through them.
@@ -39,7 +59,13 @@ pub fn plan_scenario_warm(
     control: &Control,
 ) -> Result<ScenarioPlan> {
     let t0 = (control.now)();
-    let (repaired, report) = repair(&sc.model, &sc.scene, &sc.poses, &params.repair)?;
+    let memo = warm.and_then(|w| w.repair.as_ref());
+    let RepairMemo {
+        inputs: given,
+        unwrapped,
+        poses: repaired,
+        reports: report,
+    } = repair_with(&sc.model, &sc.scene, &sc.poses, &params.repair, memo)?;
     let repair_ms = (control.now)() - t0;
     control.report(Progress {
         phase: "repair",
@@ -63,6 +89,8 @@ pub fn plan_scenario_warm(
         repaired,
         repair: report,
         repair_ms,
+        given,
+        unwrapped,
         output,
     })
 }

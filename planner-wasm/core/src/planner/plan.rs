@@ -18,6 +18,7 @@ use crate::planner::metrics::{
 use crate::planner::min_jerk::{min_jerk, KeyPoses};
 use crate::planner::params::PlanParams;
 use crate::planner::problem::RepairedPose;
+use crate::planner::repair::RepairMemo;
 use crate::planner::schedule::ContactSchedule;
 use crate::planner::static_balance::static_balance;
 use crate::scene::Scene;
@@ -77,6 +78,9 @@ pub struct WarmStart {
     pub points: Vec<BodyPoint>,
     pub held: Vec<Vec<HeldContact>>,
     pub skip_scene: Vec<Vec<bool>>,
+    /// The input repair that made its key poses, for a re-plan that repairs again only the
+    /// poses an edit reached (`pipeline::ScenarioPlan::warm_start`; `None` from `of`).
+    pub repair: Option<RepairMemo>,
 }
 
 impl WarmStart {
@@ -99,6 +103,7 @@ impl WarmStart {
             points: out.points.clone(),
             held: out.held.clone(),
             skip_scene: out.skip_scene.clone(),
+            repair: None,
         }
     }
 

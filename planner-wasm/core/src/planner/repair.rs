@@ -545,8 +545,32 @@ pub fn repair(
     poses: &[KeyPose],
     settings: &RepairSettings,
 ) -> Result<(Vec<RepairedPose>, Vec<PoseRepair>)> {
+    repair_with(model, scene, poses, settings, None).map(|r| (r.poses, r.reports))
+}
+
+/// A repair's poses and reports, with what a later repair of edited poses reuses: the poses it
+/// was given and each one's configuration after unwrapping (pose i is repaired from pose i as
+/// given and pose i − 1 unwrapped, nothing else).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RepairMemo {
+    pub inputs: Vec<KeyPose>,
+    pub unwrapped: Vec<Vec<f64>>,
+    pub poses: Vec<RepairedPose>,
+    pub reports: Vec<PoseRepair>,
+}
+
+/// `repair`, taking from `memo` (a repair of the same model, scene and settings) every pose
+/// given as it was there after a pose unwrapped as it was there.
+pub fn repair_with(
+    model: &Model,
+    scene: &Scene,
+    poses: &[KeyPose],
+    settings: &RepairSettings,
+    memo: Option<&RepairMemo>,
+) -> Result<RepairMemo> {
     settings.check()?;
     validate(model, poses)?;
+    let mut unwrapped_all = Vec::with_capacity(poses.len());
     let mut data = Data::new(model);
     let mut query = CapsuleSceneQuery::new();
     let mut buf = Vec::new();
@@ -554,6 +578,17 @@ pub fn repair(
     let mut reports = Vec::with_capacity(poses.len());
     let mut prev_unwrapped: Option<Vec<f64>> = None;
     for (pi, pose) in poses.iter().enumerate() {
+        if let Some(m) = memo.filter(|m| {
+            m.inputs.len() == poses.len()
+                && m.inputs[pi] == *pose
+                && (pi == 0 || Some(&m.unwrapped[pi - 1]) == prev_unwrapped.as_ref())
+        }) {
+            prev_unwrapped = Some(m.unwrapped[pi].clone());
+            unwrapped_all.push(m.unwrapped[pi].clone());
+            out_poses.push(m.poses[pi].clone());
+            reports.push(m.reports[pi].clone());
+            continue;
+        }
         // 1. Unwrap.
         let mut q = pose.q.clone();
         let shifts = if settings.unwrap {
@@ -562,6 +597,7 @@ pub fn repair(
             Vec::new()
         };
         prev_unwrapped = Some(q.clone());
+        unwrapped_all.push(q.clone());
         forward_kinematics(model, &mut data, &q);
 
         // 2. Contacts.
@@ -874,7 +910,12 @@ pub fn repair(
             contacts: targets,
         });
     }
-    Ok((out_poses, reports))
+    Ok(RepairMemo {
+        inputs: poses.to_vec(),
+        unwrapped: unwrapped_all,
+        poses: out_poses,
+        reports,
+    })
 }
 
 #[cfg(test)]
@@ -1003,6 +1044,49 @@ mod tests {
         let s = unwrap_angles(&model, &mut b, Some(&a));
         assert_eq!(s.len(), 1);
         assert!((b[5] - (3.05 - tau)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_memo_gives_the_poses_given_as_before_after_a_pose_unwrapped_as_before() {
+        // Three poses, the second's root yaw wrapped by 2π (unwrapped towards the first's).
+        let model = random_humanoid(1);
+        let scene = Scene::ground_plane(-5.0).unwrap();
+        let settings = RepairSettings::default();
+        let pose = |yaw: f64| KeyPose {
+            q: (0..model.nv())
+                .map(|k| if k == 5 { yaw } else { 0.0 })
+                .collect(),
+            contacts: vec![],
+        };
+        let tau = std::f64::consts::TAU;
+        let poses = [pose(0.1), pose(0.2 + tau), pose(0.3)];
+        let first = repair_with(&model, &scene, &poses, &settings, None).unwrap();
+        assert!((first.unwrapped[1][5] - 0.2).abs() < 1e-12);
+        // A doctored memo shows through where it applies: every pose, given the same poses.
+        let mut doctored = first.clone();
+        for r in &mut doctored.reports {
+            r.max_joint_change = 42.0;
+        }
+        let again = repair_with(&model, &scene, &poses, &settings, Some(&doctored)).unwrap();
+        assert!(again.reports.iter().all(|r| r.max_joint_change == 42.0));
+        assert_eq!(again.poses, first.poses);
+        // The last pose edited: the first two are the memo's, the last is repaired again.
+        let mut edited = poses.clone();
+        edited[2].q[7] = 0.05;
+        let fresh = repair_with(&model, &scene, &edited, &settings, None).unwrap();
+        let reused = repair_with(&model, &scene, &edited, &settings, Some(&doctored)).unwrap();
+        assert_eq!(reused.poses, fresh.poses);
+        let changes: Vec<f64> = reused.reports.iter().map(|r| r.max_joint_change).collect();
+        assert_eq!(changes[..2], [42.0, 42.0]);
+        assert_eq!(reused.reports[2], fresh.reports[2]);
+        // The first pose edited: its unwrapped configuration differs, so the second pose (given
+        // as before) is repaired again too.
+        let mut edited = poses.clone();
+        edited[0].q[5] = 0.15;
+        let reused = repair_with(&model, &scene, &edited, &settings, Some(&doctored)).unwrap();
+        let fresh = repair_with(&model, &scene, &edited, &settings, None).unwrap();
+        assert_eq!(reused.reports[..2], fresh.reports[..2]);
+        assert_eq!(reused.reports[2].max_joint_change, 42.0);
     }
 
     #[test]
