@@ -426,11 +426,12 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
 
     // Segments a warm start keeps: phase 2 takes their collision-free keyframes from it, phase 3
     // holds its final keyframes there.
-    let kept = match input.warm {
-        Some(w) if w.final_.trajectory.len() == initial.len() && w.final_.trajectory.nv == nv => {
-            w.kept_segments(input.poses, input.durations, input.frames)
-        }
-        _ => vec![false; n - 1],
+    let comparable = input
+        .warm
+        .filter(|w| w.final_.trajectory.len() == initial.len() && w.final_.trajectory.nv == nv);
+    let kept = match comparable {
+        Some(w) => w.kept_segments(input.poses, input.durations, input.frames),
+        None => vec![false; n - 1],
     };
     let warm_copy = |into: &mut Trajectory, from: &Trajectory, ends: bool| {
         for (s, w) in key_keyframes.windows(2).enumerate() {
@@ -492,8 +493,9 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     }
     // Phase 3 may start the segments it re-plans from the previous plan too, moved by what the
     // edit changed in phase 1 (a turned head, a dragged hand): near its optimum when the edit is
-    // small. It takes that start when it costs less than phase 2's.
-    let warm_guess = input.warm.filter(|_| kept.contains(&true)).map(|w| {
+    // small. It takes that start when it costs less than phase 2's (also when the edit reached
+    // every segment, as any edit of a two-pose motion does).
+    let warm_guess = comparable.map(|w| {
         let (mut guess, was) = (start3.clone(), &w.final_.trajectory);
         for k in (0..guess.len()).filter(|&k| !fixed[k]) {
             for (into, was, now, then) in [
@@ -522,10 +524,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         key_keyframes: &key_keyframes,
         sample_times: &times,
         fixed_keyframes: if kept.contains(&true) { &fixed } else { &[] },
-        kept_forces: input
-            .warm
-            .filter(|_| kept.contains(&true))
-            .map(|w| &w.forces),
+        kept_forces: comparable.map(|w| &w.forces),
         warm_guess: warm_guess.as_ref(),
     };
     // A cancel (or the end of the budget) before phase 3 keeps the collision-free motion as the
