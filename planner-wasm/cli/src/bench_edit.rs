@@ -1,8 +1,10 @@
 //! `poise bench-edit`: how long a re-plan after a local edit takes (the anchors' goal: one key
-//! pose edited and re-planned in under 100 ms). Per scenario: plan it; turn the head of its
-//! middle key pose by `--angle` (no contact moves, so only the two segments beside that pose
-//! need planning again); re-plan from the first plan (`WarmStart`) and, for comparison, from
-//! scratch; print a table and write the records as JSON.
+//! pose edited and re-planned in under 100 ms). Per scenario: plan it; edit its middle key pose
+//! (`--edit head`: turn the head by `--angle`, no contact moves; `--edit hand`: drag the patch of
+//! a free hand or foot by (4, −4, 6) cm with the app's inverse kinematics, the limbs in contact
+//! held, as the e2e drag test does, or a hand in contact where none is free), so that only the
+//! two segments beside that pose need planning again; re-plan from the first plan (`ScenarioPlan::warm_start`) and, for
+//! comparison, from scratch; print a table and write the records as JSON.
 //!
 //! Each record holds both re-plans' times (phases 1-3, as `poise bench`; and wall time with
 //! repair and metrics), the segments the warm re-plan optimised, how many output frames it
@@ -11,8 +13,13 @@
 
 use crate::planning::{self, Run, RunOptions};
 use crate::{report, CmdResult};
-use poise_core::model::JointKind;
+use glam::DVec3;
+use poise_core::algorithm::kinematics::forward_kinematics;
+use poise_core::data::Data;
+use poise_core::model::{JointKind, Limb};
+use poise_core::planner::full_dof::BodyPoint;
 use poise_core::planner::params::Solver;
+use poise_core::planner::pose_drag::drag_end_effector;
 use poise_core::scenario::LoadedScenario;
 use serde_json::{json, Value};
 use std::path::PathBuf;
@@ -28,7 +35,10 @@ pub struct Args {
     /// Scenarios to run (repeat; default every scenario of the folder).
     #[arg(long = "scenario", value_name = "NAME")]
     scenarios: Vec<String>,
-    /// The turn of the head (rad) at the edited key pose.
+    /// What the edit of the middle key pose is.
+    #[arg(long, value_enum, default_value_t = Edit::Head)]
+    edit: Edit,
+    /// The turn of the head (rad), for `--edit head`.
     #[arg(long, value_name = "RAD", default_value_t = 0.2)]
     angle: f64,
     /// Folder of the scenario files (default: the built-in scenarios).
@@ -37,6 +47,74 @@ pub struct Args {
     /// Seed of every run (default: each scenario's).
     #[arg(long)]
     seed: Option<u64>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Edit {
+    Head,
+    Hand,
+}
+
+/// How far `--edit hand` drags the patch (m, world).
+const DRAG: DVec3 = DVec3::new(0.04, -0.04, 0.06);
+
+/// Drags the patch of the first free hand or foot of repaired key pose `pose` of `first` by
+/// `DRAG`, the other limbs in contact held (when every limb is in contact, as on climb's wall,
+/// the first hand: its patch then snaps onto the surface under it, a move of its hold); returns
+/// the new configuration, the limb and whether it was in contact.
+fn drag_limb(
+    sc: &LoadedScenario,
+    first: &Run,
+    pose: usize,
+) -> Result<(Vec<f64>, Limb, bool), String> {
+    let model = &sc.model;
+    let rep = &first.plan.repaired[pose];
+    let active: Vec<Limb> = rep.contacts.iter().map(|c| c.limb).collect();
+    let limbs = [
+        Limb::LeftHand,
+        Limb::RightHand,
+        Limb::LeftFoot,
+        Limb::RightFoot,
+    ];
+    let (limb, e) = limbs
+        .iter()
+        .filter(|l| !active.contains(l))
+        .chain(limbs.iter())
+        .find_map(|&l| {
+            let e = model
+                .end_effectors
+                .iter()
+                .position(|e| e.limb == l && !e.contact_points.is_empty())?;
+            Some((l, e))
+        })
+        .ok_or_else(|| {
+            format!(
+                "scenario {}: its character has no hand or foot to drag",
+                sc.spec.name
+            )
+        })?;
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, &rep.q);
+    let points = &model.end_effectors[e].contact_points;
+    let centre = points
+        .iter()
+        .map(|&cp| {
+            let bp = BodyPoint::on_effector(model, e, cp);
+            data.omi[bp.joint].transform_point3(bp.local)
+        })
+        .sum::<DVec3>()
+        / points.len() as f64;
+    let r = drag_end_effector(
+        model,
+        &sc.scene,
+        &rep.q,
+        limb,
+        centre + DRAG,
+        &active,
+        &first.params.repair,
+    )
+    .map_err(|e| format!("scenario {}: dragging key pose {pose}: {e}", sc.spec.name))?;
+    Ok((r.q, limb, active.contains(&limb)))
 }
 
 /// The first actuated revolute joint whose name says "head": turning it moves no contact.
@@ -90,11 +168,21 @@ pub fn run(args: &Args) -> CmdResult {
         let mut edited = sc.clone();
         let n = edited.poses.len();
         let pose = n / 2;
-        let joint = head_joint(&edited)?;
-        edited.poses[pose].q[joint] += args.angle;
+        let edit = match args.edit {
+            Edit::Head => {
+                let joint = head_joint(&edited)?;
+                edited.poses[pose].q[joint] += args.angle;
+                json!({ "kind": "head", "joint": sc.model.joints[joint].name, "angle_rad": args.angle })
+            }
+            Edit::Hand => {
+                let (q, limb, in_contact) = drag_limb(&sc, &first, pose)?;
+                edited.poses[pose].q = q;
+                json!({ "kind": "hand", "limb": limb, "in_contact": in_contact, "drag_m": [DRAG.x, DRAG.y, DRAG.z] })
+            }
+        };
         let warm = planning::run_warm(&edited, &opts, Some(&first.plan.warm_start()))?;
         let cold = planning::run(&edited, &opts)?;
-        let record = record(&sc, &first, &warm, &cold, pose, joint, args.angle);
+        let record = record(&sc, &first, &warm, &cold, pose, edit);
         eprintln!(
             "{name}: warm re-plan {:.0} ms ({} of {} segments), from scratch {:.0} ms",
             f(&record["warm"]["plan_ms"]),
@@ -104,11 +192,20 @@ pub fn run(args: &Args) -> CmdResult {
         );
         records.push(record);
     }
+    let what = match args.edit {
+        Edit::Head => format!(
+            "the head of the middle key pose turned by {} rad",
+            args.angle
+        ),
+        Edit::Hand => format!(
+            "a hand or foot of the middle key pose dragged by ({}, {}, {}) m",
+            DRAG.x, DRAG.y, DRAG.z
+        ),
+    };
     println!(
-        "{} native, {} thread(s); the head of the middle key pose turned by {} rad; plan = phases 1-3\n",
+        "{} native, {} thread(s); {what}; plan = phases 1-3\n",
         poise_core::version(),
         opts.threads,
-        args.angle
     );
     print_table(&records);
     if let Some(path) = &args.json {
@@ -128,8 +225,7 @@ fn record(
     warm: &Run,
     cold: &Run,
     pose: usize,
-    joint: usize,
-    angle: f64,
+    edit: Value,
 ) -> Value {
     let (a, b) = (&first.plan.output, &warm.plan.output);
     let re = &b.reoptimised_segments;
@@ -165,8 +261,7 @@ fn record(
         "key_poses": sc.poses.len(),
         "segments": sc.poses.len().saturating_sub(1),
         "edited_pose": pose,
-        "joint": sc.model.joints[joint].name,
-        "angle_rad": angle,
+        "edit": edit,
         "first_plan_ms": plan_ms(first),
         "reoptimised_segments": re,
         "frames_changed": changed.len(),

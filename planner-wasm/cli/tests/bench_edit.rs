@@ -37,7 +37,8 @@ fn the_re_plan_after_turning_a_head_changes_only_the_two_segments_beside_it() {
     assert_eq!(r["scenario"], "truck");
     // Truck's 8 key poses: the middle one (4) is edited, so segments 3 and 4 are planned again.
     assert_eq!(r["edited_pose"], 4);
-    assert_eq!(r["joint"], "head_z_joint");
+    assert_eq!(r["edit"]["kind"], "head");
+    assert_eq!(r["edit"]["joint"], "head_z_joint");
     assert_eq!(r["reoptimised_segments"], serde_json::json!([3, 4]));
     assert!(r["frames_changed"].as_u64().unwrap() > 0, "{r}");
     assert_eq!(r["frames_changed_outside_reoptimised_segments"], 0, "{r}");
@@ -49,6 +50,31 @@ fn the_re_plan_after_turning_a_head_changes_only_the_two_segments_beside_it() {
         }
         assert!(r[side]["metrics"]["max_force_residual_pct_weight"].is_f64());
     }
+}
+
+#[test]
+fn a_hand_dragged_at_the_middle_pose_of_truck_is_re_planned_there_only() {
+    let json = Path::new(env!("CARGO_TARGET_TMPDIR")).join("poise-cli-bench-edit-hand.json");
+    let _ = std::fs::remove_file(&json);
+    let o = poise(&[
+        "bench-edit",
+        "--edit",
+        "hand",
+        "--scenario",
+        "truck",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let records: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let r = &records[0];
+    // Truck's pose 4 stands on its feet: the left hand is free, and dragging it moves no hold.
+    assert_eq!(r["edit"]["kind"], "hand");
+    assert_eq!(r["edit"]["limb"], "left_hand");
+    assert_eq!(r["edit"]["in_contact"], false);
+    assert_eq!(r["reoptimised_segments"], serde_json::json!([3, 4]));
+    assert!(r["frames_changed"].as_u64().unwrap() > 0, "{r}");
+    assert_eq!(r["frames_changed_outside_reoptimised_segments"], 0, "{r}");
 }
 
 #[test]
