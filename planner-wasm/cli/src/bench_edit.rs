@@ -146,14 +146,7 @@ pub fn run(args: &Args) -> CmdResult {
         ));
     }
     let dir = args.dir.clone().unwrap_or_else(planning::default_dir);
-    let names: Vec<String> = if args.scenarios.is_empty() {
-        planning::scenario_files(&dir)?
-            .iter()
-            .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
-            .collect()
-    } else {
-        args.scenarios.clone()
-    };
+    let names = planning::scenario_names(&dir, &args.scenarios)?;
     let opts = RunOptions {
         threads: args.threads.max(1),
         solver: Solver::Fast,

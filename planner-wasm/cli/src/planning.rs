@@ -33,6 +33,17 @@ pub fn scenario_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
     Ok(files)
 }
 
+/// The scenarios a benchmark runs: `given`, or every scenario file of `dir` when none is.
+pub fn scenario_names(dir: &Path, given: &[String]) -> Result<Vec<String>, String> {
+    if !given.is_empty() {
+        return Ok(given.to_vec());
+    }
+    Ok(scenario_files(dir)?
+        .iter()
+        .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
+        .collect())
+}
+
 /// A scenario argument: a path when it names a file or ends in `.json` or holds a `/`,
 /// otherwise the name of a file `<name>.json` in `dir`.
 pub fn resolve(arg: &str, dir: &Path) -> Result<PathBuf, String> {

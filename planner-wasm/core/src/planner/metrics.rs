@@ -642,6 +642,20 @@ mod tests {
         (model, points, toe, left, traj)
     }
 
+    /// Every point held where `data` places it, on a floor (normal +z), by friction.
+    fn held_where_they_are(points: &[BodyPoint], data: &Data) -> Vec<HeldContact> {
+        points
+            .iter()
+            .enumerate()
+            .map(|(i, bp)| HeldContact {
+                point: i,
+                target: data.omi[bp.joint].transform_point3(bp.local),
+                normal: DVec3::Z,
+                grip: false,
+            })
+            .collect()
+    }
+
     /// Standing with the ground 2 cm above the lowest foot capsule: the feet sink 2 cm. Skipped
     /// (feet in contact), that shows in `contact_limb_penetration_m` and not in `penetration_m`;
     /// not skipped, the other way round.
@@ -716,16 +730,7 @@ mod tests {
         let was = Trajectory::new(nv, times, q, vec![0.0; 4 * nv]).unwrap();
         let mut data = Data::new(&model);
         forward_kinematics(&model, &mut data, &was.q[..nv]);
-        let held: Vec<HeldContact> = points
-            .iter()
-            .enumerate()
-            .map(|(i, bp)| HeldContact {
-                point: i,
-                target: data.omi[bp.joint].transform_point3(bp.local),
-                normal: DVec3::Z,
-                grip: false,
-            })
-            .collect();
+        let held = held_where_they_are(&points, &data);
         let scene = Scene::ground_plane(-0.01).unwrap();
         let pairs = SelfCollisionPairs::new(&model);
         let (held, skip) = (vec![held; 3], vec![vec![false; model.capsules.len()]; 3]);
@@ -786,16 +791,7 @@ mod tests {
         let mut data = Data::new(&model);
         let s = traj.eval(0.5);
         forward_kinematics(&model, &mut data, &s.q);
-        let held: Vec<HeldContact> = points
-            .iter()
-            .enumerate()
-            .map(|(i, bp)| HeldContact {
-                point: i,
-                target: data.omi[bp.joint].transform_point3(bp.local),
-                normal: DVec3::Z,
-                grip: false,
-            })
-            .collect();
+        let held = held_where_they_are(&points, &data);
         let weight = model.total_mass() * model.gravity.length();
         let r0 = balance_residual(&model, &mut data, &s.q, &s.qd, &s.qdd, &[]);
         let pts: Vec<ContactPoint> = held
