@@ -331,6 +331,18 @@ fn a_warm_re_plan_after_a_local_edit_changes_only_the_segments_it_touches() {
         assert_eq!(a.contacts, b.contacts);
         assert_eq!(a.display, b.display);
     }
+    // The last segment made 0.1 s longer moves every output frame in time: nothing measured
+    // may be copied then, though the keyframes before that segment are the same.
+    let mut slower = sc.clone();
+    *slower.durations.last_mut().unwrap() += 0.1;
+    let replan = |w: &WarmStart| {
+        unbounded(|c| plan_scenario_warm(&slower, &params, Some(w), c))
+            .unwrap()
+            .output
+    };
+    let (copied, measured) = (replan(&warm), replan(&measuring));
+    assert_eq!(copied.final_.per_frame, measured.final_.per_frame);
+    assert_eq!(copied.initial.per_frame, measured.initial.per_frame);
     // Phase 2 did not run again on the kept segments: their reports are the first plan's.
     for s in (0..n - 1).filter(|s| !second.reoptimised_segments.contains(s)) {
         assert_eq!(second.phase2[s], first.phase2[s], "segment {s}");

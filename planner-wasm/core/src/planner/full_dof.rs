@@ -284,7 +284,8 @@ pub struct FullDofProblem<'a> {
     /// keyframes is not evaluated at all: its forces are held too, at `kept_forces` where that
     /// has them for the same contacts.
     pub fixed_keyframes: &'a [bool],
-    /// The previous plan's force coefficients (a warm start's), for the intervals held whole.
+    /// The previous plan's force coefficients (a warm start's), for the intervals held whole
+    /// and for `warm_guess`.
     pub kept_forces: Option<&'a ForceCoefficients>,
     /// A second starting point (a warm start's: the previous plan moved by the edit), equal to
     /// the initial trajectory at the held keyframes; its forces are `kept_forces` where those
@@ -1935,9 +1936,9 @@ mod standing {
 
     #[test]
     fn phase_3_starts_from_a_warm_guess_only_when_it_costs_less() {
-        // The pelvis 4 cm forward; phase 3 balances it. Started again with that result as the
-        // guess it takes the guess, whose forces it re-solves, and is done at once; with a guess
-        // that puts the pelvis 20 cm forward it keeps the initial trajectory.
+        // The pelvis 4 cm forward; phase 3 balances it. Started again with that result (and its
+        // forces) as the guess, it takes the guess and is done at once; with a guess that puts
+        // the pelvis 20 cm forward it keeps the initial trajectory.
         let s = setup(DVec3::new(0.04, 0.0, 0.0));
         let settings = FullDofSettings::default();
         let first = unbounded(|c| full_dof(&problem(&s), &s.initial, &settings, c));

@@ -320,8 +320,9 @@ impl Reuse<'_> {
 
 /// Per frame at `times`: whether `now` moves through it exactly as `was` did (the same two
 /// keyframes, times, q and q̇, on either side of it) in a keyframe interval whose contacts and
-/// forces `same_interval` vouches for, so that its measurement can be copied (`Reuse`). None
-/// when the two have different keyframe counts.
+/// forces `same_interval` vouches for, so that its measurement can be copied (`Reuse`; the
+/// earlier measurement must have been taken at the same `times`). All false when the two have
+/// different keyframe counts.
 pub fn unchanged_frames(
     now: &Trajectory,
     was: &Trajectory,

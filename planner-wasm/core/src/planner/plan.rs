@@ -390,9 +390,10 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     };
     // A warm start's snapshots hold the frames a re-plan moves through as they were: those
     // are copied (`metrics::unchanged_frames`), in intervals whose contacts are the same.
-    let prev = input
-        .warm
-        .filter(|w| w.frames == input.frames && w.points == schedule.points);
+    let prev = input.warm.filter(|w| {
+        // The same frame times (the same frame count over the same durations).
+        w.frames == input.frames && w.durations == input.durations && w.points == schedule.points
+    });
     let same_contacts = |k: usize| {
         prev.is_some_and(|w| w.held.get(k) == held.get(k) && w.skip_scene.get(k) == skip.get(k))
     };
