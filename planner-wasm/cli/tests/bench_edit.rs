@@ -11,17 +11,20 @@ fn poise(args: &[&str]) -> std::process::Output {
         .expect("the poise binary runs")
 }
 
-#[test]
-fn the_re_plan_after_turning_a_head_changes_only_the_two_segments_beside_it() {
-    let json = Path::new(env!("CARGO_TARGET_TMPDIR")).join("poise-cli-bench-edit.json");
+/// `poise bench-edit --scenario truck` with `extra`: the record it writes (its table on stdout).
+fn truck_record(tag: &str, extra: &[&str]) -> Value {
+    let json =
+        Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("poise-cli-bench-edit-{tag}.json"));
     let _ = std::fs::remove_file(&json);
-    let o = poise(&[
+    let mut args = vec![
         "bench-edit",
         "--scenario",
         "truck",
         "--json",
         json.to_str().unwrap(),
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let o = poise(&args);
     assert!(
         o.status.success(),
         "poise bench-edit failed: {}",
@@ -33,7 +36,12 @@ fn the_re_plan_after_turning_a_head_changes_only_the_two_segments_beside_it() {
         "{stdout}"
     );
     let records: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
-    let r = &records.as_array().expect("a list")[0];
+    records.as_array().expect("a list")[0].clone()
+}
+
+#[test]
+fn the_re_plan_after_turning_a_head_changes_only_the_two_segments_beside_it() {
+    let r = &truck_record("head", &[]);
     assert_eq!(r["scenario"], "truck");
     // Truck's 8 key poses: the middle one (4) is edited, so segments 3 and 4 are planned again.
     assert_eq!(r["edited_pose"], 4);
@@ -54,20 +62,7 @@ fn the_re_plan_after_turning_a_head_changes_only_the_two_segments_beside_it() {
 
 #[test]
 fn a_hand_dragged_at_the_middle_pose_of_truck_is_re_planned_there_only() {
-    let json = Path::new(env!("CARGO_TARGET_TMPDIR")).join("poise-cli-bench-edit-hand.json");
-    let _ = std::fs::remove_file(&json);
-    let o = poise(&[
-        "bench-edit",
-        "--edit",
-        "hand",
-        "--scenario",
-        "truck",
-        "--json",
-        json.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let records: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
-    let r = &records[0];
+    let r = &truck_record("hand", &["--edit", "hand"]);
     // Truck's pose 4 stands on its feet: the left hand is free, and dragging it moves no hold.
     assert_eq!(r["edit"]["kind"], "hand");
     assert_eq!(r["edit"]["limb"], "left_hand");

@@ -370,7 +370,8 @@ fn axpy_dot_with(
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
-fn project(x: &mut [f64], lower: &[f64], upper: &[f64]) {
+/// Clamps `x` into the box [lower, upper].
+pub(crate) fn project(x: &mut [f64], lower: &[f64], upper: &[f64]) {
     for i in 0..x.len() {
         x[i] = x[i].clamp(lower[i], upper[i]);
     }

@@ -1297,7 +1297,7 @@ pub fn full_dof(
         if let Some(kept) = problem.kept_forces {
             obj.copy_forces(kept, &mut xg, |_| true);
         }
-        project_into(&mut xg, &lower, &upper);
+        crate::optim::lbfgsb::project(&mut xg, &lower, &upper);
         let better = obj.evaluate(&xg, None).0 < obj.evaluate(&x, None).0;
         if better {
             x = xg;
@@ -1441,12 +1441,6 @@ pub fn full_dof(
         report,
         early_stop: early_stop.get(),
         from_warm_guess,
-    }
-}
-
-fn project_into(x: &mut [f64], lower: &[f64], upper: &[f64]) {
-    for ((v, lo), hi) in x.iter_mut().zip(lower).zip(upper) {
-        *v = v.clamp(*lo, *hi);
     }
 }
 

@@ -320,7 +320,6 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     });
     let (consolidated, snapped, realigned, stuck) =
         consolidate_holds(model, input.scene, input.poses, params, memo);
-    let stuck_all = stuck.clone();
     let input = &PlanInput {
         poses: &consolidated,
         ..*input
@@ -333,8 +332,9 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     // Phase 1.
     let schedule = schedule_of(model, input.poses, &stuck, params);
     let regrasps: Vec<Regrasp> = stuck
-        .into_iter()
+        .iter()
         .filter(|r| schedule.released.contains(&(r.segment, r.effector)))
+        .cloned()
         .collect();
     let poses: Vec<f64> = input
         .poses
@@ -434,6 +434,8 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         Some(w) => w.kept_segments(input.poses, input.durations, input.frames),
         None => vec![false; n - 1],
     };
+    // The warm start, when it keeps some segment.
+    let keeping = comparable.filter(|_| kept.contains(&true));
     let warm_copy = |into: &mut Trajectory, from: &Trajectory, ends: bool| {
         for (s, w) in key_keyframes.windows(2).enumerate() {
             if kept[s] {
@@ -452,7 +454,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         ..params.collision_free
     };
     let mut initial2 = initial.clone();
-    if let Some(w) = input.warm.filter(|_| kept.contains(&true)) {
+    if let Some(w) = keeping {
         warm_copy(&mut initial2, &w.collision_free.trajectory, false);
     }
     let p2 = CollisionFreeProblem {
@@ -489,7 +491,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
             fixed[w[0]..=w[1]].iter_mut().for_each(|f| *f = true);
         }
     }
-    if let Some(w) = input.warm.filter(|_| kept.contains(&true)) {
+    if let Some(w) = keeping {
         warm_copy(&mut start3, &w.final_.trajectory, true);
     }
     // Phase 3 may start the segments it re-plans from the previous plan too, moved by what the
@@ -524,7 +526,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         skip_scene: &skip,
         key_keyframes: &key_keyframes,
         sample_times: &times,
-        fixed_keyframes: if kept.contains(&true) { &fixed } else { &[] },
+        fixed_keyframes: if keeping.is_some() { &fixed } else { &[] },
         kept_forces: comparable.map(|w| &w.forces),
         warm_guess: warm_guess.as_ref(),
     };
@@ -640,7 +642,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         snapped_holds: snapped,
         realigned_holds: realigned,
         input_poses: given.to_vec(),
-        stuck_holds: stuck_all,
+        stuck_holds: stuck,
         regrasps,
         times,
         reoptimised_segments: (0..n - 1).filter(|&s| !kept[s]).collect(),
