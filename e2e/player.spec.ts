@@ -110,6 +110,40 @@ test('keyboard: space plays and pauses, arrows step, Home/End jump; not while ty
   expect(await p.frame()).toBe(frames - 1);
 });
 
+test('Follow keeps the walking character in place on screen; F toggles it', async ({ page }) => {
+  await openApp(page);
+  const { frames } = await loadMotion(page);
+  type Box = { x: number; y: number; width: number; height: number };
+  const boxAt = async (f: number): Promise<Box> => {
+    await page.evaluate((n) => (window as any).poise.player.clock.seekFrame(n), f);
+    await settle(page);
+    return page.evaluate(() => (window as any).poise.characterScreenBox());
+  };
+  const centre = (b: Box) => [b.x + b.width / 2, b.y + b.height / 2];
+  const shift = (a: Box, b: Box) => Math.hypot(centre(a)[0] - centre(b)[0], centre(a)[1] - centre(b)[1]);
+  // without: the camera frames the whole walk and the character crosses the view (0.6 m)
+  const still0 = await boxAt(0), still1 = await boxAt(frames - 1);
+  const follow = page.getByRole('checkbox', { name: 'Follow' });
+  await expect(follow).not.toBeChecked();
+  expect(shift(still0, still1), 'the character walks across the fixed view').toBeGreaterThan(40);
+
+  await page.evaluate(() => (window as any).poise.player.clock.seekFrame(0));
+  await follow.check();
+  const on0 = await boxAt(0), on1 = await boxAt(frames - 1);
+  const view = (await page.locator('#viewport').boundingBox())!;
+  expect(on0.height, 'turning Follow on frames the character: it fills much of the view').toBeGreaterThan(0.4 * view.height);
+  // the torso's lean moves the box a little about the centre of mass; the walk does not
+  expect(shift(on0, on1)).toBeLessThan(0.25 * shift(still0, still1) * (on0.height / still0.height));
+  expect(shift(on0, on1)).toBeLessThan(0.2 * on0.height);
+
+  // F turns it off again (the checkbox follows), and the view then stays where it is
+  await page.locator('#viewport').click();
+  await page.keyboard.press('f');
+  await expect(follow).not.toBeChecked();
+  const off0 = await boxAt(0);
+  expect(shift(off0, await boxAt(frames - 1)), 'after F the view no longer travels').toBeGreaterThan(3 * shift(on0, on1) + 20);
+});
+
 test('plots follow playback and clicking a plot seeks', async ({ page }, testInfo) => {
   await openApp(page);
   await loadMotion(page);

@@ -90,6 +90,8 @@ const plots = new Plots(byId('plots'), (t) => { player.clock.pause(); player.clo
 new KeyPosePanel(store, (m) => alerts.show('That edit is not possible', m));
 const overlayPanel = new OverlayPanel(player, (v) => viewport.setSceneSeeThrough(v));
 new Transport(player.clock);
+const followBox = byId<HTMLInputElement>('follow');
+followBox.onchange = () => player.setFollow(followBox.checked);
 async function currentScenario() {
   const p = store.project;
   if (p.scenario === CUSTOM_SCENARIO && p.custom) return p.custom;
@@ -581,6 +583,7 @@ installShortcuts(document, {
   last: () => player.clock.seekFrame(player.clock.frames - 1),
   undo: () => store.undo(),
   redo: () => store.redo(),
+  toggleFollow: () => { followBox.checked = !followBox.checked; player.setFollow(followBox.checked); },
 });
 
 /** Hooks for tests and the console. */

@@ -7,7 +7,8 @@
  *   export), played as it is; or a project file (`.poise.json`) or an app share link
  *   (`…#project=…`), which the element plans first in a worker with the single-threaded wasm
  *   build (loaded only then; no cross-origin isolation needed).
- * - `autoplay`: play once loaded. `loop`: start again at the end.
+ * - `autoplay`: play once loaded. `loop`: start again at the end. `follow`: the camera travels
+ *   with the character (F toggles it once the view has focus).
  * - `overlays`: comma list of the app's overlay names (`contacts, forces, cones, com, support,
  *   gravity, residual, penetration, ghosts`); absent: the app's defaults; empty: none.
  * - `camera`: `default`, `front`, `back`, `left`, `right`, `top`, or `x,y,z` (a point in the
@@ -44,7 +45,7 @@ function h<K extends keyof HTMLElementTagNameMap>(tag: K, attrs: Record<string, 
 }
 
 export class PoisePlayerElement extends HTMLElement {
-  static readonly observedAttributes = ['src', 'loop', 'overlays', 'camera'];
+  static readonly observedAttributes = ['src', 'loop', 'overlays', 'camera', 'follow'];
 
   /** Where the scenario files are (a project names one); the entry module sets it beside its own folder. */
   static scenarioBase = new URL('scenarios/', document.baseURI);
@@ -110,11 +111,12 @@ export class PoisePlayerElement extends HTMLElement {
     new Transport(c, { play: this.playButton, time: this.scrubber, frame: this.counter });
     const unbind = installShortcuts(this.root, {
       togglePlay: () => c.toggle(), step: (d) => c.step(d), first: () => c.seekFrame(0), last: () => c.seekFrame(c.frames - 1),
-      undo: () => {}, redo: () => {},
+      undo: () => {}, redo: () => {}, toggleFollow: () => player.setFollow(!player.follow),
     });
     this.view = { viewport, player, unbind };
     this.applyOverlays();
     this.applyLoop();
+    this.applyFollow();
     this.applyCamera(false);
     void this.load();
   }
@@ -135,11 +137,16 @@ export class PoisePlayerElement extends HTMLElement {
     else if (name === 'loop') this.applyLoop();
     else if (name === 'overlays') this.applyOverlays();
     else if (name === 'camera') this.applyCamera(true);
+    else if (name === 'follow') this.applyFollow();
   }
 
   // ---- attributes ----------------------------------------------------------------------------
   private applyLoop() {
     if (this.view) this.view.player.clock.loop = this.hasAttribute('loop');
+  }
+
+  private applyFollow() {
+    if (this.view) this.view.player.setFollow(this.hasAttribute('follow'));
   }
 
   private applyOverlays() {

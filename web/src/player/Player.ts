@@ -3,7 +3,8 @@
  * group (planner coordinates) — or, for a character made from the user's glTF, that file's own
  * skinned mesh (`setSkin`) — its overlays, and up to three ghost motions (phase snapshots) as
  * translucent capsule characters at the same clock time. Plays at display rate; the shown frame is the
- * clock's floor frame (no interpolation).
+ * clock's floor frame (no interpolation). With `follow` on, the camera travels with the character's
+ * centre of mass from frame to frame (the user still orbits and zooms about it).
  */
 import * as THREE from 'three';
 import { BalanceResidual } from '../overlays/BalanceResidual';
@@ -55,6 +56,9 @@ export class Player {
   private shownFrame = -1;
   private readonly listeners = new Set<() => void>();
   private readonly overlayListeners = new Set<(id: OverlayId, visible: boolean) => void>();
+  private follow_ = false;
+  /** With `follow`: the frame the camera was last moved to and its centre of mass (planner frame, m). */
+  private followed: { frame: number; com: THREE.Vector3 } | null = null;
 
   constructor(private readonly viewport: Viewport) {
     this.overlays = [
@@ -85,8 +89,9 @@ export class Player {
     this.applySkin();
     for (const o of this.overlays) o.setMotion(motion, character);
     if (this.viewport.character) this.viewport.character.visible = false; // the glTF figure gives way
-    this.focus();
+    this.followed = null;
     this.shownFrame = -1;
+    this.focus();
     this.clock.setTimes(motion.t);
     this.emit();
   }
@@ -231,6 +236,7 @@ export class Player {
       const f = this.clock.frame;
       if (f !== this.shownFrame) {
         this.shownFrame = f;
+        if (this.follow_) this.track(m, f);
         this.main.showFrame(m, f);
         if (this.skin?.object.visible) {
           this.viewport.world.updateWorldMatrix(true, false);
@@ -266,14 +272,50 @@ export class Player {
     this.raf = 0;
   }
 
-  /** Frames the camera on the motion: the box swept by its capsules (sampled frames), whole in view. */
+  /** Whether the camera travels with the character as frames change (`setFollow`). */
+  get follow(): boolean { return this.follow_; }
+
+  /**
+   * Makes the camera travel with the character's centre of mass from frame to frame, keeping the
+   * direction and distance the user gave it; turning it on frames the character as it stands in
+   * the shown frame. Turning it off leaves the camera where it is.
+   */
+  setFollow(on: boolean) {
+    if (on === this.follow_) return;
+    this.follow_ = on;
+    this.followed = null;
+    if (on) {
+      this.focus();
+      if (this.motion_ && this.shownFrame >= 0) this.track(this.motion_, this.shownFrame);
+    }
+  }
+
+  /**
+   * Frames the camera: on the whole motion (the box swept by its capsules over sampled frames), or
+   * with `follow` on, on the character in the shown frame (the first before one is shown).
+   */
   focus() {
     const m = this.motion_, c = this.character_;
     if (!m || !c) return;
-    const box = new THREE.Box3(new THREE.Vector3(0, 0, 0), new THREE.Vector3(0, 0, 0)); // keep the origin's ground in view
+    if (this.follow_) {
+      const f = Math.max(0, Math.min(this.shownFrame, m.frames - 1));
+      const box = this.capsuleBox(m, c, [f], new THREE.Box3());
+      const centre = box.getCenter(new THREE.Vector3());
+      this.viewport.frameSphere(centre.x, centre.y, centre.z, Math.max(0.5, 0.6 * box.getSize(new THREE.Vector3()).length()));
+      return;
+    }
+    const frames: number[] = [];
+    for (let f = 0, step = Math.max(1, Math.floor(m.frames / 24)); f < m.frames; f += step) frames.push(f);
+    const box = this.capsuleBox(m, c, frames, new THREE.Box3(new THREE.Vector3(0, 0, 0), new THREE.Vector3(0, 0, 0))); // keep the origin's ground in view
+    const centre = box.getCenter(new THREE.Vector3());
+    const radius = 0.5 * box.getSize(new THREE.Vector3()).length();
+    this.viewport.frameSphere(centre.x, centre.y, centre.z, Math.max(0.5, radius)); // the whole box, head to feet
+  }
+
+  /** `box` grown over the character's capsules in `frames` (planner coordinates). */
+  private capsuleBox(m: Motion, c: CharacterInfo, frames: number[], box: THREE.Box3): THREE.Box3 {
     const q = new THREE.Quaternion(), p = new THREE.Vector3(), v = new THREE.Vector3();
-    const step = Math.max(1, Math.floor(m.frames / 24));
-    for (let f = 0; f < m.frames; f += step) {
+    for (const f of frames) {
       for (const k of c.capsules) {
         const o = (f * c.nv + k.body) * 7;
         p.set(m.bodyPoses[o], m.bodyPoses[o + 1], m.bodyPoses[o + 2]);
@@ -285,9 +327,19 @@ export class Player {
         }
       }
     }
-    const centre = box.getCenter(new THREE.Vector3());
-    const radius = 0.5 * box.getSize(new THREE.Vector3()).length();
-    this.viewport.frameSphere(centre.x, centre.y, centre.z, Math.max(0.5, radius)); // the whole box, head to feet
+    return box;
+  }
+
+  /**
+   * With `follow` on: moves the camera by the centre of mass's travel since the frame it was last
+   * moved to. A motion replaced under the same frame (a pose being dragged) only re-anchors.
+   */
+  private track(m: Motion, f: number) {
+    const com = new THREE.Vector3(m.com[3 * f], m.com[3 * f + 1], m.com[3 * f + 2]);
+    if (!Number.isFinite(com.x + com.y + com.z)) return;
+    const last = this.followed;
+    if (last && last.frame !== f) this.viewport.translateView(com.x - last.com.x, com.y - last.com.y, com.z - last.com.z);
+    this.followed = { frame: f, com };
   }
 
   private clearGhosts() {

@@ -1,6 +1,6 @@
 /**
  * Keyboard shortcuts of the page: Space play/pause, ←/→ one frame, Home/End first/last frame,
- * Ctrl+Z undo, Ctrl+Shift+Z and Ctrl+Y redo (⌘ on macOS). None act while the user types in a
+ * F camera follows the character (where the page has it), Ctrl+Z undo, Ctrl+Shift+Z and Ctrl+Y redo (⌘ on macOS). None act while the user types in a
  * text or number field or a text area (a focused select keeps its keys but not Ctrl+Z); Space
  * and arrows are left to a focused button, checkbox or slider, which use them natively.
  */
@@ -11,6 +11,8 @@ export interface ShortcutActions {
   last(): void;
   undo(): void;
   redo(): void;
+  /** Switches the camera's following of the character on or off. */
+  toggleFollow?(): void;
 }
 
 const NATIVE_KEYS_INPUTS = new Set(['checkbox', 'radio', 'range', 'button', 'submit', 'reset', 'color', 'file']);
@@ -45,6 +47,7 @@ export function installShortcuts(target: Document | ShadowRoot, a: ShortcutActio
     else if (key === 'ArrowRight') { e.preventDefault(); a.step(1); }
     else if (key === 'Home') { e.preventDefault(); a.first(); }
     else if (key === 'End') { e.preventDefault(); a.last(); }
+    else if (key === 'f' && a.toggleFollow && !e.shiftKey) { e.preventDefault(); a.toggleFollow(); }
   };
   target.addEventListener('keydown', onKey as EventListener);
   return () => target.removeEventListener('keydown', onKey as EventListener);

@@ -217,6 +217,15 @@ export class Viewport {
     this.requestRender();
   }
 
+  /** Moves the orbit target and the camera together by (dx, dy, dz) (planner coordinates, m). */
+  translateView(dx: number, dy: number, dz: number) {
+    const d = plannerToThree(dx, dy, dz);
+    this.controls.target.add(d);
+    this.camera.position.add(d);
+    this.controls.update();
+    this.requestRender();
+  }
+
   /**
    * Turns the camera about the orbit target so that it looks from direction (x, y, z) (planner
    * coordinates, any length), at the same distance. `frameSphere` keeps the direction.
