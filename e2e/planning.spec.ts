@@ -108,6 +108,8 @@ test('Plan walk runs to the end: 64 frames, three snapshots, metrics, progress p
   const card = page.getByRole('region', { name: 'Planned' });
   await expect(card).toBeVisible();
   await expect(card).toHaveAttribute('data-phase', 'metrics');
+  // the card ends on phase 3's own last iterate, not on the last (rate-limited) progress message
+  await expect(card.locator('#progress-costs')).toContainText(`Phase 3 · balance, ${plan.report.phase3!.iterations} iterations (`);
   for (const name of ['Repair key poses', 'Phase 1 · interpolate', 'Phase 2 · collision-free', 'Phase 3 · balance', 'Metrics']) {
     await expect(page.getByRole('progressbar', { name })).toHaveAttribute('aria-valuenow', '100');
   }

@@ -222,7 +222,11 @@ export interface PlanReport {
   cancel_to_return_ms?: number;
   diagnostics?: string[];
   /** Phase 3: the segments it optimised (a re-plan after an edit keeps the others as they were). */
-  phase3?: { iterations: number; stop: string; reoptimised_segments?: number[]; start?: 'phase2' | 'previous_plan' };
+  phase3?: {
+    iterations: number; stop: string; reoptimised_segments?: number[]; start?: 'phase2' | 'previous_plan';
+    /** The cost terms (and worst residual, slip, penetration) of the final iterate. */
+    worst?: Record<string, number>;
+  };
   [key: string]: unknown;
 }
 

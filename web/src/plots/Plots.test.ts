@@ -14,5 +14,6 @@ describe('plots', () => {
   });
   it('labels axis ticks compactly', () => {
     expect([12.5, 250, 1234, 35000, 1.5e6].map(compact)).toEqual(['12.5', '250', '1.23k', '35k', '1.5M']);
+    expect([0, 0.01, 0.002, -0.0025, 5e-5].map(compact)).toEqual(['0', '0.01', '2e-3', '-2.5e-3', '5e-5']);
   });
 });

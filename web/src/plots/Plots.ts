@@ -48,9 +48,13 @@ const SPECS: ChartSpec[] = [
 
 const AXIS = { stroke: '#5b6573', grid: { stroke: '#e3e7ec', width: 1 }, ticks: { stroke: '#d4d9df', width: 1 }, font: '11px system-ui, sans-serif' };
 
-/** Axis tick labels: 12.5, 250, 1.2k, 35k, 1.5M. */
+/** Axis tick labels: 12.5, 250, 1.2k, 35k, 1.5M; below 0.01 as 2e-3 (0.002 is wider than the gutter). */
 export function compact(v: number): string {
   const a = Math.abs(v);
+  if (a > 0 && a < 0.01) {
+    const e = Math.floor(Math.log10(a));
+    return `${+(v / 10 ** e).toPrecision(2)}e${e}`;
+  }
   if (a >= 1e6) return `${+(v / 1e6).toPrecision(3)}M`;
   if (a >= 1e3) return `${+(v / 1e3).toPrecision(3)}k`;
   return String(+v.toPrecision(3));
@@ -133,7 +137,7 @@ export class Plots {
         legend: { show: false },
         cursor: { drag: { x: false, y: false }, points: { show: false }, y: false },
         scales: { x: { time: false } },
-        axes: [{ ...AXIS, size: 26 }, { ...AXIS, size: 44, values: (_u: uPlot, v: number[]) => v.map(compact) }],
+        axes: [{ ...AXIS, size: 26 }, { ...AXIS, size: 46, values: (_u: uPlot, v: number[]) => v.map(compact) }],
         series: [{ label: 't (s)' }, ...spec.series.map((x) => ({ label: x.label, stroke: x.stroke, width: 1.5, dash: x.dash }))],
       }, [s.t, ...spec.series.map((x) => x.values(s))], cell);
       const cursor = document.createElement('div');

@@ -1,9 +1,10 @@
 /**
  * The planning progress card (over the 3D view): one progress bar per planner phase (repair,
  * phases 1–3, metrics), each `role="progressbar"` with `aria-valuenow` (0–100) and a label, the
- * latest cost terms, the elapsed time, and the planner's notes (diagnostics) once it is done.
+ * latest cost terms (once done, phase 3's last, with its iterations and why it stopped), the
+ * elapsed time, and the planner's notes (diagnostics).
  */
-import { PHASES, type Phase, type PlanResult, type Progress } from '../planner/protocol';
+import { PHASES, type Phase, type PlanReport, type PlanResult, type Progress } from '../planner/protocol';
 import { byId, el } from './el';
 
 const LABELS: Record<Phase, string> = {
@@ -19,6 +20,20 @@ function costText(name: string, v: number): string {
   const num = Math.abs(v) >= 1e4 || (Math.abs(v) < 1e-2 && v !== 0) ? v.toExponential(2) : v.toFixed(3);
   if (name.endsWith('_m')) return `${name.slice(0, -2).replace(/_/g, ' ')} ${(v * 1000).toFixed(1)} mm`;
   return `${name.replace(/_/g, ' ')} ${num}`;
+}
+
+/** Why phase 3 stopped (result.json `phase3.stop`), in words. */
+const STOPS: Record<string, string> = {
+  Reached: 'quality bars reached', QualityStalled: 'quality stopped improving', Converged: 'converged',
+  Stalled: 'cost stopped decreasing', MaxIterations: 'iteration limit', Interrupted: 'interrupted', NotFinite: 'numbers not finite',
+};
+
+/** The line the card ends on: phase 3's iterations, why it stopped and its final cost terms. */
+export function phase3Summary(p: NonNullable<PlanReport['phase3']>): string {
+  const from = p.start === 'previous_plan' ? ', from the last plan' : '';
+  const terms = ['balance', 'collision', 'slip', 'torque'].filter((k) => Number.isFinite(p.worst?.[k]));
+  const costs = terms.length ? `: ${terms.map((k) => costText(k, p.worst![k])).join(' · ')}` : '';
+  return `${LABELS.phase3}, ${p.iterations} iterations (${STOPS[p.stop] ?? p.stop}${from})${costs}`;
 }
 
 export class PlanProgress {
@@ -85,6 +100,8 @@ export class PlanProgress {
     this.card.dataset.state = r.cancelled ? 'cancelled' : 'done';
     this.title.textContent = r.cancelled ? 'Cancelled · best so far' : 'Planned';
     this.time.textContent = `${(r.elapsedMs / 1000).toFixed(1)} s`;
+    // The last progress message is rate-limited and may be from long before the end.
+    if (r.report.phase3) this.costs.textContent = phase3Summary(r.report.phase3);
     for (const d of r.report.diagnostics ?? []) this.notes.append(el('li', {}, d));
   }
 
