@@ -127,6 +127,10 @@ test('after a drag, re-planning changes the motion only near the edited key pose
     });
   };
   const first = await planToEnd();
+  // truck's long diagnostics scroll inside the card, which stays within the view
+  const [card, view] = await Promise.all([page.locator('#progress').boundingBox(), page.locator('#viewport').boundingBox()]);
+  expect(first.report.diagnostics.length).toBeGreaterThan(5);
+  expect(card!.y + card!.height, 'the plan card ends inside the 3D view').toBeLessThanOrEqual(view!.y + view!.height);
   const poses = (await state(page)).project.keyPoses as { id: string; duration: number; contacts: { limb: string; active: boolean }[] }[];
   const mid = Math.floor(poses.length / 2);
   // A limb that is free in that key pose (drag it 6 cm); the key pose view comes back on select.
