@@ -211,7 +211,7 @@ fn crawling_regrasps_a_hold_no_motion_can_keep_instead_of_sliding_on_it() {
         .unwrap_or_else(|| panic!("no regrasp in segment 19: {:?}", out.regrasps));
     assert_eq!(r.limb, Limb::RightHand);
     assert!(r.joint_gap_rad > 2.0, "{r:?}");
-    assert_diagnosis(&out.diagnostics, &["segment 19", "right hand lets go"]);
+    assert_diagnosis(&out.diagnostics, &["segment 20", "right hand lets go"]);
     let m = out.inserted_per_segment;
     let key_times = &out.final_.trajectory.times;
     let (t0, t1) = (key_times[19 * (m + 1)], key_times[20 * (m + 1)]);
@@ -244,14 +244,14 @@ fn a_motion_without_any_support_ends_with_a_diagnosis() {
     let mut params = sc.spec.params.clone();
     params.full_dof.free_end_velocities = false;
     let out = plan(&sc, &params).output;
-    assert_diagnosis(&out.diagnostics, &["segment 0", "cannot balance"]);
+    assert_diagnosis(&out.diagnostics, &["segment 1", "cannot balance"]);
     // The motion ends at rest in the air: the end pose itself is named, and why.
     assert_diagnosis(
         &out.diagnostics,
-        &["key pose 1", "ends at rest", "nothing supports the body"],
+        &["key pose 2", "ends at rest", "nothing supports the body"],
     );
     assert!(
-        !out.diagnostics.iter().any(|d| d.starts_with("key pose 0")),
+        !out.diagnostics.iter().any(|d| d.starts_with("key pose 1")),
         "the first pose stands: {:?}",
         out.diagnostics
     );

@@ -92,7 +92,7 @@ fn infeasible_support_ends_with_a_diagnosis() {
         "infeasible: {secs:.2} s, phase 3 {} after {} iterations, {:?}",
         out.phase3_stop, out.phase3_iterations, out.diagnostics
     );
-    assert_diagnosis(&out.diagnostics, &["segment 0", "cannot balance"]);
+    assert_diagnosis(&out.diagnostics, &["segment 1", "cannot balance"]);
     // Phase 3 gives up once its worst residual stops improving, not at its last iteration.
     let most = params(&sc).full_dof.max_iterations;
     assert_eq!(out.phase3_stop, "QualityStalled");
@@ -292,7 +292,12 @@ fn a_rest_pose_that_asks_more_than_the_characters_strength_is_named() {
         let pct = format!("at {:.0} % of its effort limit", 100.0 * r);
         assert_diagnosis(
             &out.diagnostics,
-            &[&format!("key pose {pose}:"), "at rest", &pct, "strength"],
+            &[
+                &format!("key pose {}:", pose + 1),
+                "at rest",
+                &pct,
+                "strength",
+            ],
         );
     }
     // The 15 kg the scenario carries stays within the wrist's strength: no such diagnosis.

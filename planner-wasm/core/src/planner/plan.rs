@@ -141,9 +141,9 @@ impl Regrasp {
     fn describe(&self) -> String {
         format!(
             "segment {} (key poses {} to {}): the {} lets go of its hold and takes it again, because the two poses hold it with joints up to {:.1} rad apart and no motion that stays on the hold joins them; give both poses the same arm or leg configuration to keep it held",
-            self.segment,
-            self.segment,
             self.segment + 1,
+            self.segment + 1,
+            self.segment + 2,
             self.limb.label(),
             self.joint_gap_rad
         )
@@ -246,7 +246,10 @@ pub struct PlanOutput {
     /// segment, because the two key poses hold it on arm (or leg) configurations that no motion
     /// keeping it on the hold joins.
     pub regrasps: Vec<Regrasp>,
-    /// Plain-language findings about the problem (segments nothing holds, unmet contacts).
+    /// Plain-language findings about the problem (segments nothing holds, unmet contacts). For
+    /// people, as the app lists them: key poses, segments and frames are numbered from 1
+    /// (segment j joins key poses j and j + 1). Error locations and repair tags ("pose 0")
+    /// are indices into the input's lists, from 0.
     pub diagnostics: Vec<String>,
     /// Per keyframe interval: the contacts held and the capsules left out of the scene cost.
     #[serde(skip)]
@@ -601,7 +604,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         let k = key_keyframes[j + 1];
         format!(
             "key pose {}: the {} takes the {}'s hold, so the {} lets go {:.2} s before it (one keyframe), not at the key pose",
-            j + 1,
+            j + 2,
             model.end_effectors[arriving].limb.label(),
             model.end_effectors[leaving].limb.label(),
             model.end_effectors[leaving].limb.label(),
@@ -1089,19 +1092,60 @@ fn realign_held_limb(
 }
 
 /// Findings a user should read before trusting the plan: segments where no contact is held
-/// (every limb moves, so the body would be in flight and cannot balance).
+/// (every limb moves, so the body would be in flight and cannot balance), in one note.
 fn diagnose(schedule: &ContactSchedule, durations: &[f64]) -> Vec<String> {
-    let mut d = vec![];
-    for (j, held) in schedule.segment_held.iter().enumerate() {
-        if held.is_empty() {
-            d.push(format!(
-                "segment {j} (key poses {j} to {}): no limb keeps its contact, so the character is unsupported for {:.2} s and cannot balance there; add a key pose in which some limb stays on its hold",
-                j + 1,
-                durations.get(j).copied().unwrap_or(0.0)
-            ));
+    let unsupported: Vec<usize> = (schedule.segment_held.iter().enumerate())
+        .filter(|(_, held)| held.is_empty())
+        .map(|(j, _)| j)
+        .collect();
+    unsupported_note(&unsupported, durations)
+        .into_iter()
+        .collect()
+}
+
+/// The note on the segments `js` (increasing, from 0) in which no limb keeps its contact,
+/// numbered from 1 as people read them; runs of neighbours are written as ranges (truck:
+/// "segments 1 and 3–7").
+fn unsupported_note(js: &[usize], durations: &[f64]) -> Option<String> {
+    let secs: f64 = js
+        .iter()
+        .map(|&j| durations.get(j).copied().unwrap_or(0.0))
+        .sum();
+    if let [j] = js {
+        let n = j + 1;
+        return Some(format!(
+            "segment {n} (key poses {n} to {}): no limb keeps its contact, so the character is unsupported for {secs:.2} s and cannot balance there; add a key pose in which some limb stays on its hold",
+            n + 1
+        ));
+    }
+    // Runs (first, last) of neighbouring segments, numbered from 1.
+    let mut runs: Vec<(usize, usize)> = vec![];
+    for n in js.iter().map(|j| j + 1) {
+        match runs.last_mut() {
+            Some(run) if run.1 + 1 == n => run.1 = n,
+            _ => runs.push((n, n)),
         }
     }
-    d
+    let and = |parts: Vec<String>| match parts.split_last() {
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+        None => String::new(),
+    };
+    let range = |&(a, b): &(usize, usize)| {
+        if a == b {
+            format!("{a}")
+        } else {
+            format!("{a}–{b}")
+        }
+    };
+    let segments = and(runs.iter().map(range).collect());
+    let poses = and(runs
+        .iter()
+        .map(|&(a, b)| format!("{a} to {}", b + 1))
+        .collect());
+    (!runs.is_empty()).then(|| format!(
+        "segments {segments} (key poses {poses}): no limb keeps its contact in any of them, so the character is unsupported for {secs:.2} s in all and cannot balance there; add key poses in which some limb stays on its hold"
+    ))
 }
 
 /// A final force residual above this (% of body weight) is reported as a diagnosis: a balanced
@@ -1119,7 +1163,8 @@ fn unbalanced(snap: &Snapshot, times: &[f64], mass: f64) -> Option<String> {
         .max_by(|a, b| a.1.total_cmp(&b.1))?;
     (worst > UNBALANCED_PCT_WEIGHT).then(|| {
         format!(
-            "the final motion is not balanced: the contact forces miss the weight and inertia of the character ({mass:.1} kg with payloads) by up to {worst:.0} % of its weight (frame {frame}, t = {:.2} s); the supports cannot carry it there, or the run stopped early",
+            "the final motion is not balanced: the contact forces miss the weight and inertia of the character ({mass:.1} kg with payloads) by up to {worst:.0} % of its weight (frame {}, t = {:.2} s); the supports cannot carry it there, or the run stopped early",
+            frame + 1,
             times.get(frame).copied().unwrap_or(0.0)
         )
     })
@@ -1160,7 +1205,8 @@ fn unbalanced_rest_poses(
             let end = if i == 0 { "starts" } else { "ends" };
             (!b.balanced && residual > 100.0 * REST_POSE_TOLERANCE).then(|| {
                 format!(
-                    "key pose {i}: the motion {end} at rest there, but its contacts cannot hold it still as given ({}), and the final motion's residual there is {residual:.1} % of body weight; add the contact that carries it, or a pose after it that regains balance",
+                    "key pose {}: the motion {end} at rest there, but its contacts cannot hold it still as given ({}), and the final motion's residual there is {residual:.1} % of body weight; add the contact that carries it, or a pose after it that regains balance",
+                    i + 1,
                     b.explanation.trim_start_matches("Not balanced: ").trim_end_matches('.'),
                 )
             })
@@ -1189,7 +1235,8 @@ fn overloaded_rest_poses(model: &Model, snap: &Snapshot, last_pose: usize) -> Ve
             let joint = &model.joints[pf.torque_worst_joint.get(frame).copied()??];
             let end = if frame == 0 { "starts" } else { "ends" };
             Some(format!(
-                "key pose {pose}: the motion {end} at rest there, and holding it still needs {} at {:.0} % of its effort limit ({:.0} N·m), with the contact forces chosen to spare the joints: the pose asks more than the character's strength; change that joint's angle, or add a contact that takes its load",
+                "key pose {}: the motion {end} at rest there, and holding it still needs {} at {:.0} % of its effort limit ({:.0} N·m), with the contact forces chosen to spare the joints: the pose asks more than the character's strength; change that joint's angle, or add a contact that takes its load",
+                pose + 1,
                 joint.name,
                 100.0 * pf.torque_ratio[frame],
                 joint.limits.effort
@@ -1207,6 +1254,29 @@ mod tests {
     use crate::planner::repair::patch_fk;
 
     const URDF: &str = include_str!("../../tests/fixtures/itomp/rocketbox_male.urdf");
+
+    #[test]
+    fn unsupported_segments_are_named_in_one_note_with_runs_as_ranges() {
+        let d = [1.5, 2.0, 0.5, 0.25, 1.0];
+        assert_eq!(unsupported_note(&[], &d), None);
+        let one = unsupported_note(&[1], &d).unwrap();
+        assert!(
+            one.starts_with("segment 2 (key poses 2 to 3): no limb keeps its contact"),
+            "{one}"
+        );
+        assert!(one.contains("unsupported for 2.00 s"), "{one}");
+        let many = unsupported_note(&[0, 2, 3, 4], &d).unwrap();
+        assert!(
+            many.starts_with("segments 1 and 3–5 (key poses 1 to 2 and 3 to 6): "),
+            "{many}"
+        );
+        assert!(many.contains("unsupported for 3.25 s in all"), "{many}");
+        let three = unsupported_note(&[0, 2, 4], &d).unwrap();
+        assert!(
+            three.starts_with("segments 1, 3 and 5 (key poses 1 to 2, 3 to 4 and 5 to 6)"),
+            "{three}"
+        );
+    }
 
     #[test]
     fn a_held_hand_given_its_wrist_a_turn_more_is_solved_again_on_the_first_poses_branch() {
