@@ -127,10 +127,14 @@ test('after a drag, re-planning changes the motion only near the edited key pose
     });
   };
   const first = await planToEnd();
-  // truck's long diagnostics scroll inside the card, which stays within the view
+  // truck's notes scroll inside the card, which stays within the view (on a short window)
+  const size = page.viewportSize()!;
+  await page.setViewportSize({ width: size.width, height: 560 });
   const [card, view] = await Promise.all([page.locator('#progress').boundingBox(), page.locator('#viewport').boundingBox()]);
-  expect(first.report.diagnostics.length).toBeGreaterThan(5);
+  const overflow = await page.locator('#progress').evaluate((e) => e.scrollHeight - e.clientHeight);
+  expect(overflow, 'the notes are longer than the view has room for').toBeGreaterThan(0);
   expect(card!.y + card!.height, 'the plan card ends inside the 3D view').toBeLessThanOrEqual(view!.y + view!.height);
+  await page.setViewportSize(size);
   const poses = (await state(page)).project.keyPoses as { id: string; duration: number; contacts: { limb: string; active: boolean }[] }[];
   const mid = Math.floor(poses.length / 2);
   // A limb that is free in that key pose (drag it 6 cm); the key pose view comes back on select.
