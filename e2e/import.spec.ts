@@ -45,6 +45,10 @@ test('a BVH clip imports with chosen key frames and detected foot contacts, and 
   await expect(page.getByRole('combobox', { name: 'Scenario' }).locator('option:checked')).toHaveText('Imported: 131_02.bvh');
   const p = await project(page);
   expect(p.custom.scenario.poses).toEqual({ kind: 'bvh-frames', frames: [233, 260, 288] });
+  // 28 frames of the clip's frame time: shown to the millisecond, kept exact in the project
+  const dt = p.keyPoses[1].duration / 28;
+  expect(dt).toBeCloseTo(1 / 120, 4);
+  await expect(page.getByRole('spinbutton', { name: 'Duration after key pose 2 (s)' })).toHaveValue(String(+(28 * dt).toFixed(3)));
   // Foot contacts were detected in every key pose (both feet down at 233 and 288).
   for (const k of [p.keyPoses[0], p.keyPoses[2]]) {
     expect(k.contacts.filter((c: any) => c.limb.endsWith('foot') && c.active && c.detected)).toHaveLength(2);

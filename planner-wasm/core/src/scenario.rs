@@ -370,13 +370,26 @@ fn check_limits(spec: &ScenarioSpec, file: &str) -> Result<()> {
     }
     match &spec.poses {
         PosesSpec::Rbprm { file: f } => check_name(file, "poses.file", "file name", f)?,
-        PosesSpec::BvhFrames { frames } => check_count(
-            file,
-            "poses.frames",
-            "key poses",
-            frames.len(),
-            MAX_KEY_POSES,
-        )?,
+        PosesSpec::BvhFrames { frames } => {
+            check_count(
+                file,
+                "poses.frames",
+                "key poses",
+                frames.len(),
+                MAX_KEY_POSES,
+            )?;
+            if let Some(i) = (1..frames.len()).find(|&i| frames[i] <= frames[i - 1]) {
+                return Err(Error::new(
+                    file,
+                    format!("poses.frames[{i}]"),
+                    format!(
+                        "key frames must increase, got {} after {}",
+                        frames[i],
+                        frames[i - 1]
+                    ),
+                ));
+            }
+        }
         PosesSpec::Standing { count } => {
             check_count(file, "poses.count", "key poses", *count, MAX_KEY_POSES)?
         }
@@ -686,7 +699,17 @@ pub fn load_scenario(
     };
     let scene = build_scene(&spec.scene, ground, read)?;
     let n = poses.len();
-    let durations = vec![spec.duration_s / (n - 1) as f64; n - 1];
+    // Frames of a clip keep the clip's own timing between them, scaled to the duration; other
+    // poses share it evenly.
+    let durations = match &spec.poses {
+        PosesSpec::BvhFrames { frames } if n > 1 => {
+            let span = (frames[n - 1] - frames[0]) as f64;
+            (frames.windows(2))
+                .map(|w| spec.duration_s * (w[1] - w[0]) as f64 / span)
+                .collect()
+        }
+        _ => vec![spec.duration_s / (n - 1) as f64; n - 1],
+    };
     // A BVH reference is timed by the clip; rescale to the scenario's duration.
     let reference_motion = match bvh_reference.last() {
         Some((t_end, _)) if *t_end > 0.0 => {

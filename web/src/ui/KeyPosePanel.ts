@@ -63,8 +63,10 @@ export class KeyPosePanel {
         chip.onclick = () => this.run(() => toggleContact(this.store.project, k.id, limb));
         chips.append(chip);
       }
+      // Shown to the millisecond (an imported clip's 0.99996 s reads 1, not a cut-off 0.999).
+      const shown = String(+k.duration.toFixed(3));
       const dur = el('input', {
-        type: 'number', class: 'kp-duration', min: '0.05', max: '60', step: '0.05', value: last ? '' : String(k.duration),
+        type: 'number', class: 'kp-duration', min: '0.05', max: '60', step: '0.05', value: last ? '' : shown,
         placeholder: last ? '—' : undefined,
         'data-focus-key': `${k.id}:duration`, disabled: last,
         'aria-label': `Duration after key pose ${n} (s)`,
@@ -72,11 +74,11 @@ export class KeyPosePanel {
       });
       dur.onchange = () => {
         const v = Number(dur.value);
-        if (v === k.duration) return;
+        if (v === k.duration || dur.value === shown) return;
         try {
           this.store.run(setDuration(this.store.project, k.id, v));
         } catch (e) {
-          dur.value = String(k.duration);
+          dur.value = shown;
           this.onError(e instanceof Error ? e.message : String(e));
         }
       };

@@ -6,7 +6,7 @@ import { byId, el } from './el';
 
 const ROWS: { key: string; label: string; title: string; value: (s: ReturnType<typeof motionSummary>) => string }[] = [
   { key: 'duration', label: 'Duration', title: 'Length of the motion', value: (s) => `${s.duration.toFixed(2)} s` },
-  { key: 'frames', label: 'Frames', title: 'Number of frames and mean frame rate', value: (s) => `${s.frames} @ ${s.fps.toFixed(0)} fps` },
+  { key: 'frames', label: 'Frames', title: 'Number of frames and mean frame rate', value: (s) => (s.frames > 1 ? `${s.frames} @ ${s.fps.toFixed(0)} fps` : `${s.frames} (a pose)`) },
   { key: 'maxResidual', label: 'Max residual', title: 'Largest force balance residual, % of body weight', value: (s) => `${s.maxResidualPct.toFixed(1)} % BW` },
   { key: 'meanResidual', label: 'Mean residual', title: 'Mean force balance residual, % of body weight', value: (s) => `${s.meanResidualPct.toFixed(1)} % BW` },
   { key: 'moment', label: 'Max moment residual', title: 'Largest moment residual about the centre of mass', value: (s) => `${s.maxMomentResidual.toFixed(1)} N·m` },
