@@ -57,6 +57,8 @@ test('a BVH clip imports with chosen key frames and detected foot contacts, and 
   await expect(status(page)).toHaveAttribute('data-notice', 'planned', { timeout: 120_000 });
   const plan = await page.evaluate(() => (window as any).poise.lastPlan);
   expect(plan.frames).toBe(Math.round((288 - 233) / 120 * 30) + 1);
+  // The import's report goes by itself (INFO_TOAST_MS), uncovering the plan card; errors stay.
+  await expect(page.getByRole('alert').filter({ hasText: 'Imported “131_02.bvh”' })).toBeHidden({ timeout: 25_000 });
   // Reload: the imported clip comes back from the autosave with the project.
   await page.evaluate(() => (window as any).poise.flushAutosave());
   await page.reload();
