@@ -212,9 +212,9 @@ fn crawling_regrasps_a_hold_no_motion_can_keep_instead_of_sliding_on_it() {
     assert_eq!(r.limb, Limb::RightHand);
     assert!(r.joint_gap_rad > 2.0, "{r:?}");
     assert_diagnosis(&out.diagnostics, &["segment 20", "right hand lets go"]);
-    let m = out.inserted_per_segment;
+    let keys = poise_core::planner::min_jerk::key_keyframes(&out.inserted_per_segment);
     let key_times = &out.final_.trajectory.times;
-    let (t0, t1) = (key_times[19 * (m + 1)], key_times[20 * (m + 1)]);
+    let (t0, t1) = (key_times[keys[19]], key_times[keys[20]]);
     let hand: Vec<usize> = (0..out.points.len())
         .filter(|&p| model.end_effectors[out.points[p].effector].limb == Limb::RightHand)
         .collect();
@@ -376,4 +376,23 @@ fn a_warm_re_plan_after_a_local_edit_changes_only_the_segments_it_touches() {
         same > 0 && changed_inside > 0,
         "{same} kept, {changed_inside} changed"
     );
+}
+
+#[test]
+fn a_long_segment_beside_a_short_one_is_resolved_as_finely() {
+    // Walk's step, then back to its first pose in five times as long.
+    let mut sc = load("walk");
+    let first = sc.poses[0].clone();
+    sc.poses.push(first);
+    sc.durations = vec![0.3, 1.5];
+    let out = plan(&sc, &sc.spec.params).output;
+    // Keyframes about `keyframe_spacing_s` (0.15 s) apart in both: 1 and 9 inserted.
+    assert_eq!(out.inserted_per_segment, vec![1, 9]);
+    let times = &out.final_.trajectory.times;
+    assert_eq!(times.len(), out.keyframes);
+    for w in times.windows(2) {
+        assert!((w[1] - w[0] - 0.15).abs() < 1e-9, "{times:?}");
+    }
+    let fin = &out.final_.summary;
+    assert!(fin.max_force_residual_pct_weight < 2.0, "{fin:?}");
 }

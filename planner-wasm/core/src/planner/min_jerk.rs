@@ -7,8 +7,10 @@
 //! coordinates that are marked free at a key pose pass through it with the central-difference
 //! velocity (p_{j+1} − p_{j−1}) / (T_{j−1} + T_j) instead of stopping.
 //!
-//! The result is `m` keyframes inserted in each segment (l = n m + n − m keyframes in all), each
-//! with the quintic's position and velocity, joined by cubic Hermite curves (`Trajectory`).
+//! The result is `m_j` keyframes inserted in segment j (with one `m` for all, as the paper,
+//! l = n m + n − m keyframes in all; `inserted_keyframes` gives each segment as many as its
+//! duration asks for), each with the quintic's position and velocity, joined by cubic Hermite
+//! curves (`Trajectory`).
 
 use crate::trajectory::Trajectory;
 use crate::{Error, Result};
@@ -57,8 +59,42 @@ pub struct KeyPoses<'a> {
     pub free: Option<&'a [bool]>,
 }
 
-/// The minimum-jerk trajectory through `keys` with `m` keyframes inserted per segment.
+/// Keyframes to insert in each segment of `durations` (s) so that keyframes are about
+/// `spacing` (s) apart: round(T_j / spacing) − 1, at least 1 and at most 64. A long segment
+/// beside short ones gets more (its motion as finely resolved as theirs), not the mean's count.
+pub fn inserted_keyframes(durations: &[f64], spacing: f64) -> Vec<usize> {
+    durations
+        .iter()
+        .map(|&d| {
+            ((d / spacing.max(1e-3)).round() as usize)
+                .saturating_sub(1)
+                .clamp(1, 64)
+        })
+        .collect()
+}
+
+/// The keyframe index of each key pose when `inserted[j]` keyframes are inserted in segment j.
+pub fn key_keyframes(inserted: &[usize]) -> Vec<usize> {
+    std::iter::once(0)
+        .chain(inserted.iter().scan(0, |k, &m| {
+            *k += m + 1;
+            Some(*k)
+        }))
+        .collect()
+}
+
+/// The minimum-jerk trajectory through `keys` with `m` keyframes inserted in every segment.
 pub fn min_jerk(keys: &KeyPoses, m: usize, velocities: KeyVelocities) -> Result<Trajectory> {
+    min_jerk_segments(keys, &vec![m; keys.durations.len()], velocities)
+}
+
+/// The minimum-jerk trajectory through `keys` with `inserted[j]` keyframes inserted in
+/// segment j.
+pub fn min_jerk_segments(
+    keys: &KeyPoses,
+    inserted: &[usize],
+    velocities: KeyVelocities,
+) -> Result<Trajectory> {
     let nv = keys.nv;
     let n = keys.poses.len().checked_div(nv).unwrap_or(0);
     let err = |loc: String, msg: String| Error::new("key poses", loc, msg);
@@ -78,6 +114,16 @@ pub fn min_jerk(keys: &KeyPoses, m: usize, velocities: KeyVelocities) -> Result<
                 "{n} key poses need {} segment durations, got {}",
                 n - 1,
                 keys.durations.len()
+            ),
+        ));
+    }
+    if inserted.len() != n - 1 {
+        return Err(err(
+            String::new(),
+            format!(
+                "{} segments need as many inserted keyframe counts, got {}",
+                n - 1,
+                inserted.len()
             ),
         ));
     }
@@ -122,7 +168,7 @@ pub fn min_jerk(keys: &KeyPoses, m: usize, velocities: KeyVelocities) -> Result<
         }
     }
 
-    let l = n * m + n - m;
+    let l = inserted.iter().map(|m| m + 1).sum::<usize>() + 1;
     let (mut times, mut q, mut qd) = (
         Vec::with_capacity(l),
         Vec::with_capacity(l * nv),
@@ -136,6 +182,7 @@ pub fn min_jerk(keys: &KeyPoses, m: usize, velocities: KeyVelocities) -> Result<
             &key_v[j * nv..(j + 1) * nv],
             &key_v[(j + 1) * nv..(j + 2) * nv],
         );
+        let m = inserted[j];
         let last = if j == n - 2 { m + 1 } else { m };
         for k in 0..=last {
             let s = k as f64 / (m + 1) as f64;
@@ -156,6 +203,50 @@ pub fn min_jerk(keys: &KeyPoses, m: usize, velocities: KeyVelocities) -> Result<
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn each_segment_gets_keyframes_as_its_duration_asks() {
+        // 0.75 s at 0.15 s: 4 inserted (5 intervals); 3 s: 19; 0.1 s: still 1; 60 s: at most 64.
+        let m = inserted_keyframes(&[0.75, 3.0, 0.1, 60.0], 0.15);
+        assert_eq!(m, vec![4, 19, 1, 64]);
+        assert_eq!(key_keyframes(&m), vec![0, 5, 25, 27, 92]);
+        // Equal durations give the paper's l = n m + n − m keyframes (n = 4 poses, m = 3).
+        assert_eq!(
+            key_keyframes(&[3, 3, 3]).last().map(|k| k + 1),
+            Some(4 * 3 + 4 - 3)
+        );
+    }
+
+    #[test]
+    fn keyframes_per_segment_pass_through_the_key_poses_at_their_times() {
+        let poses = [0.0, 1.0, 3.0];
+        let keys = KeyPoses {
+            nv: 1,
+            poses: &poses,
+            durations: &[0.5, 2.0],
+            free: None,
+        };
+        let inserted = inserted_keyframes(keys.durations, 0.25);
+        assert_eq!(inserted, vec![1, 7]);
+        let tr = min_jerk_segments(&keys, &inserted, KeyVelocities::Zero).unwrap();
+        let kk = key_keyframes(&inserted);
+        assert_eq!(tr.len(), kk[2] + 1);
+        for (j, &k) in kk.iter().enumerate() {
+            assert_eq!(tr.q_at(k), &[poses[j]]);
+            assert_eq!(tr.qd_at(k), &[0.0]);
+        }
+        assert!((tr.times[kk[1]] - 0.5).abs() < 1e-12 && (tr.times[kk[2]] - 2.5).abs() < 1e-12);
+        // Keyframes 0.25 s apart in both segments.
+        for w in tr.times.windows(2) {
+            assert!((w[1] - w[0] - 0.25).abs() < 1e-12, "{:?}", tr.times);
+        }
+        // The same curve as one uniform count where the counts agree.
+        let uniform = min_jerk(&keys, 3, KeyVelocities::Zero).unwrap();
+        let same = min_jerk_segments(&keys, &[3, 3], KeyVelocities::Zero).unwrap();
+        assert_eq!((uniform.q, uniform.times), (same.q, same.times));
+        let e = min_jerk_segments(&keys, &[3], KeyVelocities::Zero).unwrap_err();
+        assert!(e.to_string().contains("inserted keyframe counts"), "{e}");
+    }
 
     #[test]
     fn keyframe_count_and_boundary_conditions() {

@@ -27,7 +27,7 @@ pub enum Solver {
 pub struct PlanParams {
     pub solver: Solver,
     /// Target spacing of keyframes (s): m = round(T / spacing) − 1 inserted per segment of
-    /// duration T, at least 1.
+    /// duration T, at least 1 and at most 64, each segment its own (`min_jerk::inserted_keyframes`).
     pub keyframe_spacing_s: f64,
     /// Velocities at the key poses in phase 1.
     pub key_velocities: KeyVelocities,

@@ -15,7 +15,9 @@ use crate::planner::metrics::{
     measure_reusing, unchanged_frames, ForceSource, FrameContacts, FrameMetrics, MetricsProblem,
     Reuse, SummaryMetrics,
 };
-use crate::planner::min_jerk::{min_jerk, KeyPoses};
+use crate::planner::min_jerk::{
+    inserted_keyframes, key_keyframes as key_keyframes_of, min_jerk_segments, KeyPoses,
+};
 use crate::planner::params::PlanParams;
 use crate::planner::problem::RepairedPose;
 use crate::planner::repair::RepairMemo;
@@ -202,8 +204,9 @@ pub struct PlanOutput {
     /// Every contact point of the character.
     #[serde(skip)]
     pub points: Vec<BodyPoint>,
-    /// Keyframes per segment inserted (m) and keyframe count (l).
-    pub inserted_per_segment: usize,
+    /// Keyframes inserted in each segment (`min_jerk::inserted_keyframes`: about
+    /// `keyframe_spacing_s` apart) and the keyframe count (l).
+    pub inserted_per_segment: Vec<usize>,
     pub keyframes: usize,
     /// Phase snapshots: initial (phase 1), collision-free (phase 2), final (phase 3).
     pub initial: Snapshot,
@@ -327,10 +330,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         poses: &consolidated,
         ..*input
     };
-    let mean_t = input.durations.iter().sum::<f64>() / (n - 1) as f64;
-    let m = ((mean_t / params.keyframe_spacing_s.max(1e-3)).round() as usize)
-        .saturating_sub(1)
-        .clamp(1, 64);
+    let inserted = inserted_keyframes(input.durations, params.keyframe_spacing_s);
 
     // Phase 1.
     let schedule = schedule_of(model, input.poses, &stuck, params);
@@ -354,17 +354,17 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
             }
         }
     }
-    let interpolated = min_jerk(
+    let interpolated = min_jerk_segments(
         &KeyPoses {
             nv,
             poses: &poses,
             durations: input.durations,
             free: Some(&free),
         },
-        m,
+        &inserted,
         params.key_velocities,
     )?;
-    let key_keyframes: Vec<usize> = (0..n).map(|j| j * (m + 1)).collect();
+    let key_keyframes = key_keyframes_of(&inserted);
     let (held, skip) = schedule.per_interval(&key_keyframes);
     let initial = project_onto_contacts(model, &schedule, &key_keyframes, &interpolated, params);
     let times = initial.frame_times(input.frames);
@@ -614,7 +614,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     Ok(PlanOutput {
         samples,
         points: schedule.points.clone(),
-        inserted_per_segment: m,
+        inserted_per_segment: inserted,
         keyframes: initial.len(),
         initial: initial_snap,
         collision_free: cf_snap,
