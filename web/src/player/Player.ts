@@ -309,8 +309,7 @@ export class Player {
     const box = this.capsuleBox(m, c, frames, new THREE.Box3(new THREE.Vector3(0, 0, 0), new THREE.Vector3(0, 0, 0))); // keep the origin's ground in view
     const centre = box.getCenter(new THREE.Vector3());
     const radius = 0.5 * box.getSize(new THREE.Vector3()).length();
-    // The whole box, head to feet, with a margin for a skin that reaches past its capsules.
-    this.viewport.frameSphere(centre.x, centre.y, centre.z, Math.max(0.5, 1.1 * radius));
+    this.viewport.frameSphere(centre.x, centre.y, centre.z, Math.max(0.5, radius)); // the whole box, head to feet
   }
 
   /** `box` grown over the character's capsules in `frames` (planner coordinates). */
