@@ -1094,9 +1094,8 @@ fn realign_held_limb(
 /// Findings a user should read before trusting the plan: segments where no contact is held
 /// (every limb moves, so the body would be in flight and cannot balance), in one note.
 fn diagnose(schedule: &ContactSchedule, durations: &[f64]) -> Vec<String> {
-    let unsupported: Vec<usize> = (schedule.segment_held.iter().enumerate())
-        .filter(|(_, held)| held.is_empty())
-        .map(|(j, _)| j)
+    let unsupported: Vec<usize> = (0..schedule.segment_held.len())
+        .filter(|&j| schedule.segment_held[j].is_empty())
         .collect();
     unsupported_note(&unsupported, durations)
         .into_iter()
@@ -1107,6 +1106,9 @@ fn diagnose(schedule: &ContactSchedule, durations: &[f64]) -> Vec<String> {
 /// numbered from 1 as people read them; runs of neighbours are written as ranges (truck:
 /// "segments 1 and 3–7").
 fn unsupported_note(js: &[usize], durations: &[f64]) -> Option<String> {
+    if js.is_empty() {
+        return None;
+    }
     let secs: f64 = js
         .iter()
         .map(|&j| durations.get(j).copied().unwrap_or(0.0))
@@ -1143,7 +1145,7 @@ fn unsupported_note(js: &[usize], durations: &[f64]) -> Option<String> {
         .iter()
         .map(|&(a, b)| format!("{a} to {}", b + 1))
         .collect());
-    (!runs.is_empty()).then(|| format!(
+    Some(format!(
         "segments {segments} (key poses {poses}): no limb keeps its contact in any of them, so the character is unsupported for {secs:.2} s in all and cannot balance there; add key poses in which some limb stays on its hold"
     ))
 }
