@@ -90,49 +90,35 @@ fn a_gltf_scene_reads_back_the_triangles_it_was_written_with() {
     assert!(read_gltf_scene(&glb, "truck.glb", &small).is_err());
 }
 
+/// The first 200 frames of CMU 01_01 with `frames` (a JSON list) as key frames, on a ground
+/// under its feet.
+fn clip(frames: &str) -> poise_core::Result<LoadedScenario> {
+    load(&scenario(
+        r#"{"kind": "bvh", "file": "mocap/01_01_first200.bvh"}"#,
+        &format!(r#"{{"kind": "bvh-frames", "frames": {frames}}}"#),
+        r#"{"ground_under_feet": true}"#,
+        30,
+    ))
+}
+
 #[test]
 fn a_bvh_clip_gives_the_chosen_key_frames_with_the_ground_under_its_feet() {
-    let sc = load(&scenario(
-        r#"{"kind": "bvh", "file": "mocap/01_01_first200.bvh"}"#,
-        r#"{"kind": "bvh-frames", "frames": [0, 60, 120]}"#,
-        r#"{"ground_under_feet": true}"#,
-        30,
-    ))
-    .unwrap();
+    let sc = clip("[0, 60, 120]").unwrap();
     assert_eq!(sc.poses.len(), 3);
     assert!(sc.scene.pieces().len() == 1, "one ground half-space");
-    let bad = load(&scenario(
-        r#"{"kind": "bvh", "file": "mocap/01_01_first200.bvh"}"#,
-        r#"{"kind": "bvh-frames", "frames": [0, 5000]}"#,
-        r#"{"ground_under_feet": true}"#,
-        30,
-    ))
-    .unwrap_err();
+    let bad = clip("[0, 5000]").unwrap_err();
     assert!(bad.to_string().contains("frame 5000"), "{bad}");
 }
 
 #[test]
 fn a_bvh_clips_key_frames_keep_its_timing_and_must_increase() {
-    let sc = load(&scenario(
-        r#"{"kind": "bvh", "file": "mocap/01_01_first200.bvh"}"#,
-        r#"{"kind": "bvh-frames", "frames": [0, 40, 120]}"#,
-        r#"{"ground_under_feet": true}"#,
-        30,
-    ))
-    .unwrap();
     // 40 and 80 frames of the clip: a third and two thirds of the scenario's duration.
+    let sc = clip("[0, 40, 120]").unwrap();
     let d = &sc.durations;
     assert_eq!(d.len(), 2);
     assert!((d[1] / d[0] - 2.0).abs() < 1e-12, "{d:?}");
     assert!((d[0] + d[1] - sc.spec.duration_s).abs() < 1e-12, "{d:?}");
-    let bad = load(&scenario(
-        r#"{"kind": "bvh", "file": "mocap/01_01_first200.bvh"}"#,
-        r#"{"kind": "bvh-frames", "frames": [0, 120, 60]}"#,
-        r#"{"ground_under_feet": true}"#,
-        30,
-    ))
-    .unwrap_err();
-    let text = bad.to_string();
+    let text = clip("[0, 120, 60]").unwrap_err().to_string();
     assert!(
         text.contains("poses.frames[2]") && text.contains("must increase"),
         "{text}"
