@@ -136,9 +136,12 @@ export class Plots {
         width, height,
         legend: { show: false },
         cursor: { drag: { x: false, y: false }, points: { show: false }, y: false },
-        scales: { x: { time: false } },
+        // One frame (a key pose) would get uPlot's default 0–100 s: show a second about it instead.
+        scales: { x: s.t.length > 1 ? { time: false } : { time: false, range: [s.t[0] - 0.5, s.t[0] + 0.5] } },
         axes: [{ ...AXIS, size: 26 }, { ...AXIS, size: 46, values: (_u: uPlot, v: number[]) => v.map(compact) }],
         series: [{ label: 't (s)' }, ...spec.series.map((x) => ({ label: x.label, stroke: x.stroke, width: 1.5, dash: x.dash }))],
+        // Its scales are set when uPlot first commits, after this constructor: place the cursor then.
+        hooks: { ready: [() => this.setTime(this.time)] },
       }, [s.t, ...spec.series.map((x) => x.values(s))], cell);
       const cursor = document.createElement('div');
       cursor.className = 'plot-cursor';
