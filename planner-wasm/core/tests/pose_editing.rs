@@ -8,7 +8,7 @@ use glam::DVec3;
 use poise_core::algorithm::{forward_kinematics, frame_placement};
 use poise_core::data::Data;
 use poise_core::model::{Limb, Model};
-use poise_core::planner::pose_drag::drag_end_effector;
+use poise_core::planner::pose_drag::{drag_end_effector, drag_holding, DragHandle};
 use poise_core::planner::repair::{repair, RepairSettings};
 use poise_core::planner::static_balance::{static_balance, Verdict};
 use poise_core::scenario::LoadedScenario;
@@ -174,6 +174,42 @@ fn dragging_a_free_hand_reaches_the_target_with_the_feet_held() {
     assert!(
         drag_end_effector(&sc.model, &sc.scene, &q, Limb::RightHand, nan, &active, &s).is_err()
     );
+}
+
+#[test]
+fn a_drag_in_steps_holds_the_feet_where_the_drag_began() {
+    let (sc, q, active) = standing();
+    let s = RepairSettings::default();
+    let feet =
+        |q: &[f64]| [Limb::LeftFoot, Limb::RightFoot].map(|l| centre(&patch(&sc.model, q, l)));
+    // A step that left the body 4 mm off (as a solve within `contact_tolerance` may, once per
+    // step): the next step, held where the drag began, puts the feet back there.
+    let mut slid = q.clone();
+    slid[0] += 0.004;
+    let hand = centre(&patch(&sc.model, &q, Limb::RightHand));
+    let target = hand + DVec3::new(0.05, 0.0, 0.05);
+    let handle = DragHandle::Limb(Limb::RightHand);
+    let r = drag_holding(&sc.model, &sc.scene, &slid, &q, handle, target, &active, &s).unwrap();
+    assert!(r.reached, "{r:?}");
+    for (a, b) in feet(&r.q).iter().zip(feet(&q)) {
+        assert!((*a - b).length() < 1e-3, "{a} vs {b}");
+    }
+    // Held where the step starts (as `drag` does), they stay slid.
+    let from_slid = drag_end_effector(
+        &sc.model,
+        &sc.scene,
+        &slid,
+        Limb::RightHand,
+        target,
+        &active,
+        &s,
+    )
+    .unwrap();
+    for (a, b) in feet(&from_slid.q).iter().zip(feet(&q)) {
+        assert!((*a - b).length() > 3e-3, "{a} vs {b}");
+    }
+    let short = [0.0; 3];
+    assert!(drag_holding(&sc.model, &sc.scene, &q, &short, handle, target, &active, &s).is_err());
 }
 
 #[test]

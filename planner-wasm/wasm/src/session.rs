@@ -26,7 +26,7 @@ use poise_core::planner::metrics::FrameContacts;
 use poise_core::planner::params::{PlanParams, Solver};
 use poise_core::planner::pipeline::{plan_scenario_warm, ScenarioPlan};
 use poise_core::planner::plan::{Snapshot, WarmStart};
-use poise_core::planner::pose_drag::{drag, DragHandle};
+use poise_core::planner::pose_drag::{drag_holding, DragHandle};
 use poise_core::planner::problem::{KeyPose, LimbContact, PoseRepair};
 use poise_core::planner::repair::repair;
 use poise_core::planner::static_balance::static_balance;
@@ -339,10 +339,14 @@ impl Session {
 
     /// Drags `limb`'s contact patch of a key pose (or with `limb` "body", the pelvis) to
     /// `(x, y, z)` (m, world) with the pose's other active contacts held; an active dragged
-    /// contact snaps onto the surface under it. Returns
-    /// JSON `{q, reached, max_point_error_m, snapped_to, patch_centre}`
+    /// contact snaps onto the surface under it. `hold` (nv, optional): the configuration whose
+    /// contact patches are held, the pose as the drag began, so that the steps of a drag, each
+    /// from the last one's result, do not let the held contacts creep (`drag_holding`); empty:
+    /// the scenario's key pose `index` (a page pose that has not been edited); absent: the
+    /// pose's own. Returns JSON `{q, reached, max_point_error_m, snapped_to, patch_centre}`
     /// (`poise_core::planner::pose_drag::DragResult`).
     #[wasm_bindgen(js_name = dragPose)]
+    #[allow(clippy::too_many_arguments)]
     pub fn drag_pose(
         &self,
         index: usize,
@@ -351,6 +355,7 @@ impl Session {
         x: f64,
         y: f64,
         z: f64,
+        hold: Option<Vec<f64>>,
     ) -> Result<String, JsError> {
         let handle = if limb == "body" {
             DragHandle::Body
@@ -361,10 +366,15 @@ impl Session {
             )
         };
         let (q, active) = self.page_pose(index, pose_json)?;
-        let r = drag(
+        let hold = match hold {
+            Some(h) if h.is_empty() => self.sc.poses.get(index).map(|k| k.q.clone()),
+            h => h,
+        };
+        let r = drag_holding(
             &self.sc.model,
             &self.sc.scene,
             &q,
+            hold.as_deref().unwrap_or(&q),
             handle,
             glam::DVec3::new(x, y, z),
             &active,

@@ -90,9 +90,12 @@ export class PlannerClient {
     return this.call<PoseMotion>({ kind: 'pose', index, pose, settings });
   }
 
-  /** Drags `limb`'s contact patch of a key pose to `target` (planner world, m), the other contacts held; balance as `pose`. */
-  drag(index: number, pose: SessionKeyPose, limb: DragTarget, target: Vec3, settings: ProjectSettings): Promise<DragReply> {
-    return this.call<DragReply>({ kind: 'drag', index, pose, limb, target, settings });
+  /**
+   * Drags `limb`'s contact patch of a key pose to `target` (planner world, m), the other contacts
+   * held where they are in `hold` (a configuration, nv; default: `pose`'s); balance as `pose`.
+   */
+  drag(index: number, pose: SessionKeyPose, limb: DragTarget, target: Vec3, settings: ProjectSettings, hold?: number[]): Promise<DragReply> {
+    return this.call<DragReply>({ kind: 'drag', index, pose, limb, target, settings, hold });
   }
 
   /**

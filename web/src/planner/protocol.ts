@@ -53,7 +53,8 @@ export type ExportFormat = 'glb' | 'bvh' | 'json' | 'urdf' | 'csv' | 'motion';
  * `export`: a file of the last plan, reply `ExportFile`.
  * `drag`: move `limb`'s contact patch of a key pose (or the body's root) to `target` (planner
  *   world, m) with the pose's other active contacts held (an active dragged contact snaps onto the surface under it), reply
- *   `DragReply`. `index`, `pose` as for `pose`.
+ *   `DragReply`. `index`, `pose` as for `pose`; `hold` (nv, optional): the configuration whose
+ *   contacts are held, the pose as the drag began (each step starts from the last one's `q`).
  * `pose` and `drag` are answered at once while a plan runs (threaded build): editing
  * goes on while the planner works.
  * `check`: validate a file the user brings (`name` decides its kind by the extension, `bytes` its
@@ -68,7 +69,7 @@ export type Request =
   | { id: number; kind: 'plan'; session: string; project: Project; params?: Record<string, unknown> }
   | { id: number; kind: 'cancel' }
   | { id: number; kind: 'export'; format: ExportFormat }
-  | { id: number; kind: 'drag'; index: number; pose: SessionKeyPose; limb: DragTarget; target: Vec3; settings: ProjectSettings }
+  | { id: number; kind: 'drag'; index: number; pose: SessionKeyPose; limb: DragTarget; target: Vec3; settings: ProjectSettings; hold?: number[] }
   | { id: number; kind: 'check'; name: string; bytes: Uint8Array }
   | { id: number; kind: 'debugPanic'; message: string; onPool: boolean };
 

@@ -36,7 +36,7 @@ interface WasmSession {
   sceneMesh(): object;
   setParams(paramsJson: string): void;
   poseMotion(index: number, poseJson: string): object;
-  dragPose(index: number, poseJson: string, limb: string, x: number, y: number, z: number): string;
+  dragPose(index: number, poseJson: string, limb: string, x: number, y: number, z: number, hold?: Float64Array): string;
   start(paramsJson: string): void;
   poll(): string;
   cancel(): void;
@@ -387,7 +387,8 @@ async function handle(req: Request): Promise<unknown> {
       if (!session) throw new Error('no scenario is loaded');
       const s = session.s;
       s.setParams(JSON.stringify(planParams(req.settings)));
-      const r = JSON.parse(s.dragPose(req.index, JSON.stringify(toSession(req.pose)), req.limb, ...req.target)) as
+      const hold = req.hold ? Float64Array.from(req.hold) : undefined;
+      const r = JSON.parse(s.dragPose(req.index, JSON.stringify(toSession(req.pose)), req.limb, ...req.target, hold)) as
         Omit<DragReply, 'motion'>;
       const motion = s.poseMotion(req.index, JSON.stringify(toSession({ ...req.pose, q: r.q }))) as PoseMotion;
       return { ...r, motion } satisfies DragReply;

@@ -221,7 +221,8 @@ export class PoseEditor {
       while (d && limb && this.pendingTarget) {
         const target = this.pendingTarget;
         this.pendingTarget = null;
-        const r = await this.planner.drag(d.index, toSession(d.pose, d.q), limb, target, this.store.project.settings);
+        // Each step starts from the last one's pose and holds the contacts where the drag began.
+        const r = await this.planner.drag(d.index, toSession(d.pose, d.q), limb, target, this.store.project.settings, d.pose.q);
         d.q = r.q;
         d.last = r;
         this.dragSteps++;

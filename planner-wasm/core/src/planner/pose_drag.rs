@@ -84,13 +84,33 @@ pub fn drag(
     active: &[Limb],
     settings: &RepairSettings,
 ) -> Result<DragResult> {
+    drag_holding(model, scene, q, q, handle, target, active, settings)
+}
+
+/// `drag` from `q`, with the `active` limbs' patches held where they are in `hold` (nv): a drag
+/// in many steps starts each from the last step's result but holds the patches where the drag
+/// began, so that what one step's solve leaves off (up to `contact_tolerance`) does not add up
+/// over the steps of a long drag.
+#[allow(clippy::too_many_arguments)]
+pub fn drag_holding(
+    model: &Model,
+    scene: &Scene,
+    q: &[f64],
+    hold: &[f64],
+    handle: DragHandle,
+    target: DVec3,
+    active: &[Limb],
+    settings: &RepairSettings,
+) -> Result<DragResult> {
     let fail = |m: String| Error::new("drag", format!("{handle:?}"), m);
-    if q.len() != model.nv() || q.iter().any(|v| !v.is_finite()) {
-        return Err(fail(format!(
-            "needs {} finite joint values, got {}",
-            model.nv(),
-            q.len()
-        )));
+    for (what, c) in [("", q), ("held ", hold)] {
+        if c.len() != model.nv() || c.iter().any(|v| !v.is_finite()) {
+            return Err(fail(format!(
+                "the {what}pose needs {} finite joint values, got {}",
+                model.nv(),
+                c.len()
+            )));
+        }
     }
     if !target.is_finite() {
         return Err(fail("the target is not finite".into()));
@@ -109,7 +129,7 @@ pub fn drag(
         DragHandle::Body => None,
     };
     let mut data = Data::new(model);
-    forward_kinematics(model, &mut data, q);
+    forward_kinematics(model, &mut data, hold);
 
     let mut goals = Vec::new();
     let mut skip = vec![false; model.capsules.len()];
@@ -121,6 +141,7 @@ pub fn drag(
         goals.extend(patch_goals(model, e, &fk.points, settings.contact_weight));
         skip_contact_capsules(model, e, &mut skip);
     }
+    forward_kinematics(model, &mut data, q);
     let mut surface = None;
     // The joints tried first: the dragged limb's own chain; for the body, everything.
     let mut first = vec![dragged.is_none(); model.nv()];
