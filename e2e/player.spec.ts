@@ -146,6 +146,14 @@ test('Follow keeps the walking character in place on screen; F toggles it', asyn
 
 test('plots follow playback and clicking a plot seeks', async ({ page }, testInfo) => {
   await openApp(page);
+  // The key pose shown at start: one frame, in the middle of a one-second time axis, cursor on it
+  // (placed once uPlot has set its scales; it used to sit at the left edge).
+  const at = async (plot: string) => {
+    const over = (await page.locator(`.plot[data-plot="${plot}"] .u-over`).boundingBox())!;
+    return ((await page.locator(`.plot[data-plot="${plot}"] .plot-cursor`).boundingBox())!.x - over.x) / over.width;
+  };
+  await expect.poll(() => at('residual')).toBeGreaterThan(0.45);
+  expect(await at('residual')).toBeLessThan(0.55);
   await loadMotion(page);
   expect(await page.evaluate(() => (window as any).poise.player.plots)).toBe(4);
   await expect(page.locator('.plot')).toHaveCount(4);
