@@ -14,12 +14,9 @@
 use crate::planning::{self, Run, RunOptions};
 use crate::{report, CmdResult};
 use glam::DVec3;
-use poise_core::algorithm::kinematics::forward_kinematics;
-use poise_core::data::Data;
 use poise_core::model::{JointKind, Limb};
-use poise_core::planner::full_dof::BodyPoint;
 use poise_core::planner::params::Solver;
-use poise_core::planner::pose_drag::drag_end_effector;
+use poise_core::planner::pose_drag::{drag_end_effector, handle_position, DragHandle};
 use poise_core::scenario::LoadedScenario;
 use serde_json::{json, Value};
 use std::path::PathBuf;
@@ -76,34 +73,17 @@ fn drag_limb(
         Limb::LeftFoot,
         Limb::RightFoot,
     ];
-    let (limb, e) = limbs
+    let (limb, centre) = limbs
         .iter()
         .filter(|l| !active.contains(l))
         .chain(limbs.iter())
-        .find_map(|&l| {
-            let e = model
-                .end_effectors
-                .iter()
-                .position(|e| e.limb == l && !e.contact_points.is_empty())?;
-            Some((l, e))
-        })
+        .find_map(|&l| Some((l, handle_position(model, &rep.q, DragHandle::Limb(l))?)))
         .ok_or_else(|| {
             format!(
                 "scenario {}: its character has no hand or foot to drag",
                 sc.spec.name
             )
         })?;
-    let mut data = Data::new(model);
-    forward_kinematics(model, &mut data, &rep.q);
-    let points = &model.end_effectors[e].contact_points;
-    let centre = points
-        .iter()
-        .map(|&cp| {
-            let bp = BodyPoint::on_effector(model, e, cp);
-            data.omi[bp.joint].transform_point3(bp.local)
-        })
-        .sum::<DVec3>()
-        / points.len() as f64;
     let r = drag_end_effector(
         model,
         &sc.scene,

@@ -8,7 +8,9 @@ use glam::DVec3;
 use poise_core::algorithm::{forward_kinematics, frame_placement};
 use poise_core::data::Data;
 use poise_core::model::{Limb, Model};
-use poise_core::planner::pose_drag::{drag_end_effector, drag_holding, DragHandle};
+use poise_core::planner::pose_drag::{
+    drag_end_effector, drag_holding, handle_position, DragHandle,
+};
 use poise_core::planner::repair::{repair, RepairSettings};
 use poise_core::planner::static_balance::{static_balance, Verdict};
 use poise_core::scenario::LoadedScenario;
@@ -156,6 +158,13 @@ fn dragging_a_free_hand_reaches_the_target_with_the_feet_held() {
     .unwrap();
     assert!(r.reached, "{r:?}");
     assert!(r.snapped_to.is_none());
+    let at = handle_position(&sc.model, &r.q, DragHandle::Limb(Limb::RightHand)).unwrap();
+    assert!(
+        (at - r.patch_centre).length() < 1e-12,
+        "{at} vs {}",
+        r.patch_centre
+    );
+    assert!(handle_position(&sc.model, &r.q[1..], DragHandle::Body).is_none());
     assert!(
         (r.patch_centre - target).length() < 1e-3,
         "{} vs {target}",

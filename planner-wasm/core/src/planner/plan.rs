@@ -828,15 +828,14 @@ fn consolidate_holds(
     };
     let mut out = poses.to_vec();
     let (mut snapped, mut realigned, mut stuck) = (vec![], vec![], vec![]);
+    let memo = memo.filter(|m| m.inputs.len() == poses.len() && m.poses.len() == poses.len());
     for j in 1..out.len() {
         // Pose j comes from pose j as given and pose j − 1 as consolidated: where both are the
         // memo's, so is what became of it.
-        if let Some(m) = memo.as_ref().filter(|m| {
-            m.inputs.len() == poses.len()
-                && m.poses.len() == poses.len()
-                && m.inputs[j] == poses[j]
-                && m.poses[j - 1] == out[j - 1]
-        }) {
+        if let Some(m) = memo
+            .as_ref()
+            .filter(|m| m.inputs[j] == poses[j] && m.poses[j - 1] == out[j - 1])
+        {
             out[j] = m.poses[j].clone();
             snapped.extend(m.snapped.iter().filter(|e| e.0 == j).cloned());
             realigned.extend(m.realigned.iter().filter(|e| e.0 == j).cloned());

@@ -52,6 +52,25 @@ pub struct DragResult {
 /// Joint of the floating base that carries the pelvis: the last of the six base joints.
 const ROOT_JOINT: usize = 5;
 
+/// Where `handle` is in configuration `q` (nv; m, world): the centre of the limb's contact
+/// patch, or the root's origin for the body; `None` for a limb without a patch, a character
+/// without a floating base or a `q` of the wrong length.
+pub fn handle_position(model: &Model, q: &[f64], handle: DragHandle) -> Option<DVec3> {
+    if q.len() != model.nv() || model.nv() <= ROOT_JOINT {
+        return None;
+    }
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q);
+    match handle {
+        DragHandle::Limb(limb) => model
+            .end_effectors
+            .iter()
+            .position(|e| e.limb == limb && !e.contact_points.is_empty())
+            .map(|e| patch_fk(model, &data, e).centre),
+        DragHandle::Body => Some(data.omi[ROOT_JOINT].translation),
+    }
+}
+
 /// Moves `limb`'s patch centre to `target` (m, world) from configuration `q` (nv). `active` lists
 /// the limbs in contact: their patches are held (the dragged one snaps when it is among them).
 pub fn drag_end_effector(

@@ -576,14 +576,12 @@ pub fn repair_with(
     let mut buf = Vec::new();
     let mut out_poses = Vec::with_capacity(poses.len());
     let mut reports = Vec::with_capacity(poses.len());
-    let mut prev_unwrapped: Option<Vec<f64>> = None;
+    let memo = memo.filter(|m| m.inputs.len() == poses.len());
     for (pi, pose) in poses.iter().enumerate() {
+        // Pose pi comes from pose pi as given and pose pi − 1 unwrapped (the last one pushed).
         if let Some(m) = memo.filter(|m| {
-            m.inputs.len() == poses.len()
-                && m.inputs[pi] == *pose
-                && (pi == 0 || Some(&m.unwrapped[pi - 1]) == prev_unwrapped.as_ref())
+            m.inputs[pi] == *pose && (pi == 0 || unwrapped_all.last() == Some(&m.unwrapped[pi - 1]))
         }) {
-            prev_unwrapped = Some(m.unwrapped[pi].clone());
             unwrapped_all.push(m.unwrapped[pi].clone());
             out_poses.push(m.poses[pi].clone());
             reports.push(m.reports[pi].clone());
@@ -592,11 +590,10 @@ pub fn repair_with(
         // 1. Unwrap.
         let mut q = pose.q.clone();
         let shifts = if settings.unwrap {
-            unwrap_angles(model, &mut q, prev_unwrapped.as_deref())
+            unwrap_angles(model, &mut q, unwrapped_all.last().map(Vec::as_slice))
         } else {
             Vec::new()
         };
-        prev_unwrapped = Some(q.clone());
         unwrapped_all.push(q.clone());
         forward_kinematics(model, &mut data, &q);
 
