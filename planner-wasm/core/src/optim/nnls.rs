@@ -7,7 +7,9 @@
 #[derive(Clone, Debug)]
 pub struct NnlsWorkspace {
     passive: Vec<bool>,
+    /// The passive set in the order its variables entered it (the factor's row order).
     idx: Vec<usize>,
+    /// Lower Cholesky factor of G restricted to `idx`, row-major with row stride `capacity`.
     chol: Vec<f64>,
     s: Vec<f64>,
     rhs: Vec<f64>,
@@ -32,12 +34,56 @@ impl NnlsWorkspace {
             *self = NnlsWorkspace::new(n);
         }
     }
+
+    /// Row `a` of the factor from rows 0..a (the variable `idx[a]` joining the passive set:
+    /// O(a²), where factoring anew costs O(a³)); false when G is not positive definite there.
+    fn factor_row(&mut self, g: &[f64], n: usize, a: usize) -> bool {
+        let stride = self.passive.len();
+        let (done, row) = self.chol.split_at_mut(a * stride);
+        let row = &mut row[..=a];
+        let ia = self.idx[a];
+        for b in 0..a {
+            let lb = &done[b * stride..b * stride + b];
+            let sum =
+                g[ia * n + self.idx[b]] - row[..b].iter().zip(lb).map(|(x, y)| x * y).sum::<f64>();
+            row[b] = sum / done[b * stride + b];
+        }
+        let sum = g[ia * n + ia] - row[..a].iter().map(|x| x * x).sum::<f64>();
+        if sum <= 0.0 || !sum.is_finite() {
+            return false;
+        }
+        row[a] = sum.sqrt();
+        true
+    }
+
+    /// Solves G_PP s = h_P with the factor: s in `s[..|P|]`, in the order of `idx`.
+    fn solve(&mut self, h: &[f64]) {
+        let (stride, p) = (self.passive.len(), self.idx.len());
+        let l = &self.chol;
+        for a in 0..p {
+            let row = &l[a * stride..a * stride + a];
+            let sum = h[self.idx[a]] - row.iter().zip(&self.rhs).map(|(x, y)| x * y).sum::<f64>();
+            self.rhs[a] = sum / l[a * stride + a];
+        }
+        for a in (0..p).rev() {
+            let mut sum = self.rhs[a];
+            for k in a + 1..p {
+                sum -= l[k * stride + a] * self.s[k];
+            }
+            self.s[a] = sum / l[a * stride + a];
+        }
+    }
 }
 
 /// Solves min ½ xᵀ G x − hᵀ x, x ≥ 0. `g` is row-major n × n (symmetric positive definite),
 /// `h` and `x` have length n; `x` receives the solution. Returns the number of active-set changes,
 /// or `None` when G is not positive definite on the passive set or the iteration limit (3n) was
 /// reached (x then holds the best feasible point found).
+///
+/// The Cholesky factor of G on the passive set is kept between steps: a variable entering it
+/// adds one row (O(p²)); only a step back that frees variables factors again. The contact-force
+/// solve of a crawl frame (four limbs in contact, 64 pyramid coefficients) took 1 ms factoring
+/// anew at every step.
 pub fn nnls_gram(g: &[f64], h: &[f64], x: &mut [f64], ws: &mut NnlsWorkspace) -> Option<usize> {
     let n = h.len();
     debug_assert!(g.len() == n * n && x.len() == n);
@@ -46,6 +92,7 @@ pub fn nnls_gram(g: &[f64], h: &[f64], x: &mut [f64], ws: &mut NnlsWorkspace) ->
     let tol = 1e-12 * scale * (n as f64);
     x.iter_mut().for_each(|v| *v = 0.0);
     ws.passive[..n].iter_mut().for_each(|p| *p = false);
+    ws.idx.clear();
     let mut changes = 0;
     let max_outer = 3 * n + 1;
     for _ in 0..max_outer {
@@ -62,12 +109,14 @@ pub fn nnls_gram(g: &[f64], h: &[f64], x: &mut [f64], ws: &mut NnlsWorkspace) ->
             return Some(changes);
         };
         ws.passive[j] = true;
+        ws.idx.push(j);
         changes += 1;
+        if !ws.factor_row(g, n, ws.idx.len() - 1) {
+            return None;
+        }
         // Inner loop: solve on the passive set, step back to feasibility when needed.
         for _ in 0..=n {
-            if !solve_passive(g, h, n, ws) {
-                return None;
-            }
+            ws.solve(h);
             // Largest step towards s that keeps x >= 0, and the variable that blocks it.
             let mut alpha = 1.0f64;
             let mut blocking = None;
@@ -91,6 +140,7 @@ pub fn nnls_gram(g: &[f64], h: &[f64], x: &mut [f64], ws: &mut NnlsWorkspace) ->
                 x[i] += alpha * (ws.s[k] - x[i]);
             }
             x[blocked] = 0.0;
+            let before = ws.idx.len();
             for i in 0..n {
                 if ws.passive[i] && x[i] <= tol {
                     x[i] = 0.0;
@@ -98,48 +148,19 @@ pub fn nnls_gram(g: &[f64], h: &[f64], x: &mut [f64], ws: &mut NnlsWorkspace) ->
                     changes += 1;
                 }
             }
+            let passive = &ws.passive;
+            ws.idx.retain(|&i| passive[i]);
+            // Factor again from the first row that moved.
+            if ws.idx.len() < before {
+                for a in 0..ws.idx.len() {
+                    if !ws.factor_row(g, n, a) {
+                        return None;
+                    }
+                }
+            }
         }
     }
     None
-}
-
-/// Cholesky solve of G_PP s = h_P on the passive set; s in `ws.s[..|P|]`, indices in `ws.idx`.
-fn solve_passive(g: &[f64], h: &[f64], n: usize, ws: &mut NnlsWorkspace) -> bool {
-    ws.idx.clear();
-    ws.idx.extend((0..n).filter(|&i| ws.passive[i]));
-    let p = ws.idx.len();
-    let l = &mut ws.chol;
-    for a in 0..p {
-        for b in 0..=a {
-            let mut sum = g[ws.idx[a] * n + ws.idx[b]];
-            for k in 0..b {
-                sum -= l[a * p + k] * l[b * p + k];
-            }
-            if a == b {
-                if sum <= 0.0 || !sum.is_finite() {
-                    return false;
-                }
-                l[a * p + a] = sum.sqrt();
-            } else {
-                l[a * p + b] = sum / l[b * p + b];
-            }
-        }
-    }
-    for a in 0..p {
-        let mut sum = h[ws.idx[a]];
-        for k in 0..a {
-            sum -= l[a * p + k] * ws.rhs[k];
-        }
-        ws.rhs[a] = sum / l[a * p + a];
-    }
-    for a in (0..p).rev() {
-        let mut sum = ws.rhs[a];
-        for k in a + 1..p {
-            sum -= l[k * p + a] * ws.s[k];
-        }
-        ws.s[a] = sum / l[a * p + a];
-    }
-    true
 }
 
 #[cfg(test)]
@@ -166,7 +187,10 @@ mod tests {
             for i in 0..n {
                 ws.passive[i] = mask & (1 << i) != 0;
             }
-            assert!(solve_passive(g, h, n, &mut ws));
+            ws.idx.clear();
+            ws.idx.extend((0..n).filter(|&i| ws.passive[i]));
+            assert!((0..ws.idx.len()).all(|a| ws.factor_row(g, n, a)));
+            ws.solve(h);
             if ws.s[..ws.idx.len()].iter().all(|v| *v >= 0.0) {
                 let mut x = vec![0.0; n];
                 for (k, &i) in ws.idx.iter().enumerate() {
@@ -181,23 +205,34 @@ mod tests {
         best.1
     }
 
+    /// G = AᵀA + ridge·I and h = Aᵀb for a random `rows` × n matrix A and b of scale `b_scale`.
+    fn normal_equations(
+        rng: &mut Rng,
+        n: usize,
+        rows: usize,
+        b_scale: f64,
+        ridge: f64,
+    ) -> (Vec<f64>, Vec<f64>) {
+        let a: Vec<f64> = (0..rows * n).map(|_| rng.normal()).collect();
+        let b: Vec<f64> = (0..rows).map(|_| b_scale * rng.normal()).collect();
+        let mut g = vec![0.0; n * n];
+        let mut h = vec![0.0; n];
+        for i in 0..n {
+            for j in 0..n {
+                g[i * n + j] = (0..rows).map(|r| a[r * n + i] * a[r * n + j]).sum::<f64>();
+            }
+            g[i * n + i] += ridge;
+            h[i] = (0..rows).map(|r| a[r * n + i] * b[r]).sum();
+        }
+        (g, h)
+    }
+
     #[test]
     fn matches_brute_force_and_kkt() {
         let mut rng = Rng::new(7);
         for trial in 0..200 {
             let n = 1 + trial % 7;
-            let rows = n + 2;
-            let a: Vec<f64> = (0..rows * n).map(|_| rng.normal()).collect();
-            let b: Vec<f64> = (0..rows).map(|_| rng.normal()).collect();
-            let mut g = vec![0.0; n * n];
-            let mut h = vec![0.0; n];
-            for i in 0..n {
-                for j in 0..n {
-                    g[i * n + j] = (0..rows).map(|r| a[r * n + i] * a[r * n + j]).sum::<f64>();
-                }
-                g[i * n + i] += 1e-6;
-                h[i] = (0..rows).map(|r| a[r * n + i] * b[r]).sum();
-            }
+            let (g, h) = normal_equations(&mut rng, n, n + 2, 1.0, 1e-6);
             let mut x = vec![0.0; n];
             let mut ws = NnlsWorkspace::new(2);
             nnls_gram(&g, &h, &mut x, &mut ws).expect("solves");
@@ -211,6 +246,31 @@ mod tests {
                 assert!(
                     x[i] >= 0.0 && w <= 1e-8 && (x[i] * w).abs() < 1e-8,
                     "KKT at {i}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn large_problems_meet_the_optimality_conditions() {
+        // Sizes of the contact-force solves (up to 16 points × 4 pyramid edges), where the
+        // passive set grows and shrinks many times: the kept factor must stay the one of the
+        // current set (KKT conditions are sufficient for this convex problem).
+        let mut rng = Rng::new(11);
+        let mut ws = NnlsWorkspace::new(4);
+        for trial in 0..40 {
+            let n = 16 + trial;
+            let (g, h) = normal_equations(&mut rng, n, 6 + trial % 12, 5.0, 1e-3);
+            let mut x = vec![0.0; n];
+            let changes = nnls_gram(&g, &h, &mut x, &mut ws).expect("solves");
+            assert!(changes >= 2, "trial {trial}");
+            for i in 0..n {
+                let w = h[i] - (0..n).map(|j| g[i * n + j] * x[j]).sum::<f64>();
+                assert!(x[i] >= 0.0, "trial {trial}: x[{i}] = {}", x[i]);
+                assert!(w <= 1e-7, "trial {trial}: dual {w} at {i}");
+                assert!(
+                    (x[i] * w).abs() < 1e-7,
+                    "trial {trial}: complementarity at {i}"
                 );
             }
         }
