@@ -92,6 +92,13 @@ impl Inertia {
         inertia: DMat3::ZERO,
     };
 
+    /// No mass and no rotational inertia (an intermediate joint of an Euler chain): its
+    /// spatial inertia, momentum and wrench are zero whatever its motion.
+    #[inline]
+    pub fn is_zero(&self) -> bool {
+        self.mass == 0.0 && self.inertia == DMat3::ZERO
+    }
+
     /// Sum of two bodies expressed in the same frame (parallel-axis theorem).
     pub fn add(&self, other: &Inertia) -> Inertia {
         let mass = self.mass + other.mass;

@@ -194,6 +194,56 @@ fn rnea_derivative_products_equal_weights_times_the_matrices() {
 }
 
 #[test]
+fn balance_derivative_products_are_the_weights_times_the_matrices_to_the_bit() {
+    // Phase 3 takes gᵀ ∂r/∂(q, v, a) without forming the matrices; summed over the rows in
+    // order, as a product with the matrices is, they are the same numbers exactly.
+    let mut rng = SplitMix64::new(14);
+    for model in models() {
+        let nv = model.nv();
+        let (mut full, mut fused) = (Data::new(&model), Data::new(&model));
+        let (q, v, acc) = state(&mut rng, nv);
+        let cs = contacts(&mut rng, &model);
+        let r = balance_derivatives(&model, &mut full, &q, &v, &acc, &cs);
+        let g: [f64; 6] = std::array::from_fn(|_| rng.normal());
+        let (mut gq, mut gv, mut ga) = (vec![f64::NAN; nv], vec![f64::NAN; nv], vec![f64::NAN; nv]);
+        let mut seen = None;
+        let r2 = balance_derivatives_vjp(
+            &model,
+            &mut fused,
+            &q,
+            &v,
+            &acc,
+            &cs,
+            |r| {
+                seen = Some(*r);
+                g
+            },
+            [&mut gq, &mut gv, &mut ga],
+        );
+        assert_eq!(force6(&r), force6(&r2), "{}", model.name);
+        assert_eq!(
+            seen.map(|s| force6(&s)),
+            Some(force6(&r)),
+            "{}: the weights see the residual",
+            model.name
+        );
+        for c in 0..nv {
+            let col = |m: &Mat| {
+                let mut s = 0.0;
+                for (row, w) in g.iter().enumerate() {
+                    s += m.data[row * nv + c] * w;
+                }
+                s
+            };
+            assert_eq!(gq[c], col(&full.dbal_dq), "{} dq[{c}]", model.name);
+            assert_eq!(gv[c], col(&full.dbal_dv), "{} dv[{c}]", model.name);
+            assert_eq!(ga[c], col(&full.dbal_da), "{} da[{c}]", model.name);
+        }
+        assert_eq!(full.tau, fused.tau, "{}", model.name);
+    }
+}
+
+#[test]
 fn rnea_contact_derivative_is_minus_jacobian_transpose() {
     let mut rng = SplitMix64::new(12);
     let model = random_humanoid(4);

@@ -55,6 +55,7 @@ fn kernels_do_not_allocate() {
     let mut data = Data::new(&model);
     let mut jac = vec![0.0; 6 * nv];
     let mut out = vec![0.0; nv];
+    let (mut gq, mut gv, mut ga) = (vec![0.0; nv], vec![0.0; nv], vec![0.0; nv]);
     let before = allocations();
     forward_kinematics_va(&model, &mut data, q, v, a);
     frame_jacobian(&model, &data, 3, &mut jac);
@@ -68,6 +69,16 @@ fn kernels_do_not_allocate() {
     balance_residual(&model, &mut data, q, v, a, &contacts);
     joint_torques(&model, &mut data, q, v, a, &contacts, &mut out);
     balance_derivatives(&model, &mut data, q, v, a, &contacts);
+    balance_derivatives_vjp(
+        &model,
+        &mut data,
+        q,
+        v,
+        a,
+        &contacts,
+        |_| [1.0; 6],
+        [&mut gq, &mut gv, &mut ga],
+    );
     balance_contact_derivative(&model, &data, &contacts[0]);
     let after = allocations();
     assert_eq!(

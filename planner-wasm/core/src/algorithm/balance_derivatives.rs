@@ -41,41 +41,91 @@ pub fn balance_derivatives(
     a: &[f64],
     contacts: &[ContactForce],
 ) -> Force {
+    let total = balance_pass(model, data, q, v, a, contacts);
+    for k in 0..model.nv() {
+        let [dq, dv, da] = columns(data, &total, k);
+        write_col(&mut data.dbal_dq, k, dq.0, dq.1);
+        write_col(&mut data.dbal_dv, k, dv.0, dv.1);
+        write_col(&mut data.dbal_da, k, da.0, da.1);
+    }
+    data.balance
+}
+
+/// `balance_derivatives`' products `gᵀ ∂r/∂q`, `gᵀ ∂r/∂v`, `gᵀ ∂r/∂a` (nv each, **written** to
+/// `gq`, `gv`, `ga`) without forming its matrices, for the weights `g(r)` of the six residual
+/// rows (force then moment, as the matrices' rows) at the residual `r` (returned, as
+/// `balance_derivatives` returns it; every buffer but the three matrices is filled as there).
+/// Each entry is summed over the rows in order, as a loop over a matrix column would: the same
+/// bits as that product.
+#[allow(clippy::too_many_arguments)]
+pub fn balance_derivatives_vjp(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    contacts: &[ContactForce],
+    g: impl FnOnce(&Force) -> [f64; 6],
+    out: [&mut [f64]; 3],
+) -> Force {
+    let total = balance_pass(model, data, q, v, a, contacts);
+    let g = g(&data.balance);
+    let dot = |(force, moment): (DVec3, DVec3)| {
+        let rows = [force.x, force.y, force.z, moment.x, moment.y, moment.z];
+        rows.iter().zip(&g).fold(0.0, |acc, (r, w)| acc + r * w)
+    };
+    let [gq, gv, ga] = out;
+    for k in 0..model.nv() {
+        let [dq, dv, da] = columns(data, &total, k);
+        gq[k] = dot(dq);
+        gv[k] = dot(dv);
+        ga[k] = dot(da);
+    }
+    data.balance
+}
+
+/// The derivative pass, the residual (`data.balance`) and the centre-of-mass Jacobian; returns
+/// the total root wrench.
+fn balance_pass(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    contacts: &[ContactForce],
+) -> Force {
     derivative_pass(model, data, q, v, a, contacts);
     let total = total_wrench(model, data);
-    let c = data.com;
-    data.balance = residual_from_total(&total, c);
+    data.balance = residual_from_total(&total, data.com);
     for k in 0..model.nv() {
         data.sub_mass[k] = data.ycrb[k].mass;
         data.sub_first_moment[k] = data.ycrb[k].first_moment;
     }
     fill_com_jacobian(model, data);
-    let nv = model.nv();
-    for k in 0..nv {
-        let jc = DVec3::new(
-            data.jcom.data[k],
-            data.jcom.data[nv + k],
-            data.jcom.data[2 * nv + k],
-        );
-        let d = data.dfdq[k];
-        let moment = c.cross(d.linear) - d.angular + jc.cross(total.linear);
-        write_col(&mut data.dbal_dq, k, -d.linear, moment);
-        let d = data.dfdv[k];
-        write_col(
-            &mut data.dbal_dv,
-            k,
-            -d.linear,
-            c.cross(d.linear) - d.angular,
-        );
-        let d = data.dfda[k];
-        write_col(
-            &mut data.dbal_da,
-            k,
-            -d.linear,
-            c.cross(d.linear) - d.angular,
-        );
-    }
-    data.balance
+    total
+}
+
+/// Column k of `∂r/∂q`, `∂r/∂v` and `∂r/∂a`, each as (force rows, moment rows), from
+/// `balance_pass`'s buffers and total wrench.
+#[inline]
+fn columns(data: &Data, total: &Force, k: usize) -> [(DVec3, DVec3); 3] {
+    let nv = data.nv;
+    let c = data.com;
+    let jc = DVec3::new(
+        data.jcom.data[k],
+        data.jcom.data[nv + k],
+        data.jcom.data[2 * nv + k],
+    );
+    let d = data.dfdq[k];
+    let dq = (
+        -d.linear,
+        c.cross(d.linear) - d.angular + jc.cross(total.linear),
+    );
+    let d = data.dfdv[k];
+    let dv = (-d.linear, c.cross(d.linear) - d.angular);
+    let d = data.dfda[k];
+    let da = (-d.linear, c.cross(d.linear) - d.angular);
+    [dq, dv, da]
 }
 
 /// `∂r/∂f_c` (6 × 3, rows: force residual then moment residual; columns: world force

@@ -15,8 +15,44 @@ use glam::{DAffine3, DVec3};
 #[inline]
 pub fn joint_local_placement(joint: &Joint, q: f64) -> DAffine3 {
     match joint.kind {
-        JointKind::Revolute => joint.placement * DAffine3::from_axis_angle(joint.axis, q),
+        JointKind::Revolute => rotated(&joint.placement, joint.axis, q),
         JointKind::Prismatic => joint.placement * DAffine3::from_translation(joint.axis * q),
+    }
+}
+
+/// `placement · DAffine3::from_axis_angle(axis, q)`. About a coordinate axis (as the joints of
+/// Euler chains are) the rotation's zeros are left out of the product, which is then the general
+/// one's to the bit (products by zero add nothing; only the sign of an exact zero can differ).
+#[inline]
+fn rotated(placement: &DAffine3, axis: DVec3, q: f64) -> DAffine3 {
+    let m = &placement.matrix3;
+    let (s, c) = q.sin_cos();
+    // `from_axis_angle`'s diagonal entry on the axis: 1·(1 − cos) + cos, not always 1.
+    let d = (1.0 - c) + c;
+    let cols = if axis == DVec3::X {
+        (
+            m.x_axis * d,
+            m.y_axis * c + m.z_axis * s,
+            m.y_axis * -s + m.z_axis * c,
+        )
+    } else if axis == DVec3::Y {
+        (
+            m.x_axis * c + m.z_axis * -s,
+            m.y_axis * d,
+            m.x_axis * s + m.z_axis * c,
+        )
+    } else if axis == DVec3::Z {
+        (
+            m.x_axis * c + m.y_axis * s,
+            m.x_axis * -s + m.y_axis * c,
+            m.z_axis * d,
+        )
+    } else {
+        return *placement * DAffine3::from_axis_angle(axis, q);
+    };
+    DAffine3 {
+        matrix3: glam::DMat3::from_cols(cols.0, cols.1, cols.2),
+        translation: placement.translation,
     }
 }
 
@@ -29,7 +65,17 @@ pub(crate) fn joint_world(model: &Model, data: &mut Data, i: usize, qi: f64) {
         Some(p) => data.omi[p] * local,
         None => local,
     };
-    let w = omi.matrix3 * joint.axis;
+    // The world axis; about a coordinate axis, that column of the rotation (the product's other
+    // two terms are products by zero).
+    let w = if joint.axis == DVec3::X {
+        omi.matrix3.x_axis
+    } else if joint.axis == DVec3::Y {
+        omi.matrix3.y_axis
+    } else if joint.axis == DVec3::Z {
+        omi.matrix3.z_axis
+    } else {
+        omi.matrix3 * joint.axis
+    };
     data.s[i] = match joint.kind {
         JointKind::Revolute => Motion::new(w, omi.translation.cross(w)),
         JointKind::Prismatic => Motion::new(DVec3::ZERO, w),
@@ -105,4 +151,30 @@ pub fn point_acceleration(data: &Data, joint: usize, local_point: DVec3) -> DVec
     let v = data.v[joint];
     let a = data.a[joint];
     a.point_velocity(p) + v.angular.cross(v.point_velocity(p))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// About a coordinate axis the shortcut gives the general product's every entry exactly
+    /// (`==`: an exact zero may have the other sign); about another axis it is the product.
+    #[test]
+    fn a_rotation_about_a_coordinate_axis_is_the_general_product_to_the_bit() {
+        let placement = DAffine3::from_scale_rotation_translation(
+            DVec3::ONE,
+            glam::DQuat::from_euler(glam::EulerRot::ZYX, 0.7, -1.1, 2.3),
+            DVec3::new(0.1, -0.25, 0.4),
+        );
+        let tilted = DVec3::new(0.3, -0.5, 0.8).normalize();
+        for axis in [DVec3::X, DVec3::Y, DVec3::Z, tilted] {
+            for k in -40..=40 {
+                let q = 0.173 * k as f64 + 1e-3 * (k * k) as f64;
+                let fast = rotated(&placement, axis, q);
+                let general = placement * DAffine3::from_axis_angle(axis, q);
+                assert_eq!(fast.matrix3, general.matrix3, "axis {axis}, q {q}");
+                assert_eq!(fast.translation, general.translation, "axis {axis}, q {q}");
+            }
+        }
+    }
 }

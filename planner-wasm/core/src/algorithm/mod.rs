@@ -14,7 +14,9 @@ pub mod rnea;
 pub mod rnea_derivatives;
 
 pub use balance::{actuated_count, balance_residual, joint_torques};
-pub use balance_derivatives::{balance_contact_derivative, balance_derivatives};
+pub use balance_derivatives::{
+    balance_contact_derivative, balance_derivatives, balance_derivatives_vjp,
+};
 pub use centroidal::{centroidal_momentum, centroidal_momentum_derivative};
 pub use com::{center_of_mass, center_of_mass_placed, com_jacobian};
 pub use contact::ContactForce;

@@ -34,6 +34,13 @@ pub(crate) fn rnea_forward(model: &Model, data: &mut Data, q: &[f64], v: &[f64],
         data.a[i] = ap + dv;
         let ag = agp + dv;
         data.a_gf[i] = ag;
+        if joint.body.is_zero() {
+            // Zero to the bit but for the sign of a zero (most joints are Euler-chain ones).
+            data.inertia[i] = SpatialInertia::ZERO;
+            data.h[i] = Force::ZERO;
+            data.f[i] = Force::ZERO;
+            continue;
+        }
         let inertia = SpatialInertia::from_body(&joint.body, &data.omi[i]);
         let h = inertia.mul_motion(&vi);
         data.inertia[i] = inertia;

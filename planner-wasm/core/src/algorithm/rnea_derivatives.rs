@@ -19,7 +19,7 @@ use super::contact::ContactForce;
 use super::rnea::rnea_forward;
 use crate::data::Data;
 use crate::model::Model;
-use crate::spatial::{outer, Force, Motion};
+use crate::spatial::{outer, Force, Motion, SpatialInertia};
 use glam::{DMat3, DVec3};
 
 /// Runs RNEA with contacts and fills every composite needed by the derivatives:
@@ -51,7 +51,11 @@ pub(crate) fn derivative_pass(
     }
     for i in 0..nv {
         data.ycrb[i] = data.inertia[i];
-        data.dycrb[i] = data.inertia[i].rate(&data.v[i]);
+        data.dycrb[i] = if model.joints[i].body.is_zero() {
+            SpatialInertia::ZERO
+        } else {
+            data.inertia[i].rate(&data.v[i])
+        };
         data.hc[i] = data.h[i];
         data.fc[i] = data.f[i];
     }
