@@ -304,6 +304,23 @@ fn a_warm_re_plan_after_a_local_edit_changes_only_the_segments_it_touches() {
     // phase 3 than phase 2's motion.
     assert!(second.phase3_from_previous);
     assert!(!first.phase3_from_previous);
+    // Phase 2 starts them from the previous plan too; the truck's segments that phase 2 cannot
+    // free (the torso in the wall is phase 3's) are done once as free as they were, without
+    // running the restarts again.
+    for s in [edited - 1, edited] {
+        let (was, now) = (&first.phase2[s], &second.phase2[s]);
+        assert!(now.from_previous, "segment {s}: {now:?}");
+        assert!(now.iterations <= was.iterations, "{now:?} against {was:?}");
+        if !was.collision_free {
+            assert_eq!(now.starts, 1, "segment {s}: {now:?} against {was:?}");
+        }
+    }
+    assert!(
+        (edited - 1..=edited)
+            .any(|s| !first.phase2[s].collision_free && first.phase2[s].starts > 1),
+        "some re-planned segment had restarts: {:?}",
+        first.phase2
+    );
     // The key poses the edit did not reach were repaired and consolidated as they were, and
     // the frames it moved through as the first plan did were copied from that plan's
     // snapshots; repaired, consolidated and measured afresh (a warm start without the repair,

@@ -99,6 +99,8 @@ pub struct SegmentReport {
     /// Whether the kept trajectory is collision-free as far as phase 2 can make it
     /// (`penetration_after` ≤ tolerance).
     pub collision_free: bool,
+    /// Its first start was a warm start's guess (`CollisionFreeProblem::warm`).
+    pub from_previous: bool,
 }
 
 /// The problem of phase 2.
@@ -115,6 +117,25 @@ pub struct CollisionFreeProblem<'a> {
     /// Per segment: leave it as it is in the initial trajectory (a warm start already holds its
     /// collision-free keyframes); its report is then empty (no start run). Empty: solve all.
     pub keep: &'a [bool],
+    /// A warm start's: the previous plan's collision-free trajectory moved by what the edit
+    /// changed in phase 1, and per segment the deepest penetration that plan's phase 2 left
+    /// there (`SegmentReport::penetration_after`) when the segment holds the same contacts as
+    /// then. See `WarmGuess`.
+    pub warm: Option<WarmGuess<'a>>,
+}
+
+/// A second starting point for the segments phase 2 solves, from a previous plan (a re-plan
+/// after a local edit). A segment starts from it when it costs less than the initial motion;
+/// it is done, without the restarts, once its deepest penetration is within the tolerance or
+/// no deeper than the previous plan's there: that plan's restarts already searched for a way
+/// out, and a segment that cannot be freed (the truck's torso in its wall) would run all of
+/// them again for the depth it had.
+#[derive(Clone, Copy, Debug)]
+pub struct WarmGuess<'a> {
+    /// Equal to the initial trajectory at the key poses and the kept segments.
+    pub trajectory: &'a Trajectory,
+    /// Per segment: the previous deepest penetration (m), `None` where its contacts changed.
+    pub depth: &'a [Option<f64>],
 }
 
 /// Runs phase 2 on `initial` and returns the collision-free trajectory with a report per segment.
@@ -140,6 +161,7 @@ pub fn collision_free(
                 chosen: 0,
                 iterations: 0,
                 collision_free: true,
+                from_previous: false,
             });
             continue;
         };
@@ -391,7 +413,7 @@ fn solve_segment(
         zeros: vec![0.0; nv],
     };
     let mut w0 = work();
-    let (_, before, before_judged) = objective.cost(&objective.x0, None, &mut w0);
+    let (initial_cost, before, before_judged) = objective.cost(&objective.x0, None, &mut w0);
     let mut report = SegmentReport {
         penetration_before: before,
         penetration_after: before,
@@ -399,6 +421,7 @@ fn solve_segment(
         chosen: 0,
         iterations: 0,
         collision_free: before <= settings.tolerance,
+        from_previous: false,
     };
     // A segment reached after a cancel (or the end of the time budget) keeps its initial motion.
     if before_judged <= settings.tolerance || objective.vars.is_empty() || control.should_stop() {
@@ -409,10 +432,32 @@ fn solve_segment(
         max_iterations: settings.max_iterations,
         ..Default::default()
     };
-    // (x, cost, deepest judged penetration, iterations, deepest penetration)
+    // The depth as good as the previous plan's here (a warm start's), and when a start is done.
+    let bar = problem
+        .warm
+        .and_then(|g| g.depth.get(j).copied().flatten())
+        .map(|d| d.max(settings.tolerance));
+    let done = |judged: f64, deepest: f64| {
+        judged <= settings.tolerance || bar.is_some_and(|bar| deepest <= bar)
+    };
+    // Each start's (x, cost, deepest judged penetration, iterations, deepest penetration); the
+    // first is a warm start's guess when that costs less than the initial motion.
+    let guess = problem.warm.and_then(|g| {
+        let mut x = objective.vars.gather(g.trajectory);
+        crate::optim::lbfgsb::project(&mut x, &lower, &upper);
+        let (cost, deepest, judged) = objective.cost(&x, None, &mut w0);
+        (cost < initial_cost).then_some((x, cost, judged, 0, deepest))
+    });
+    report.from_previous = guess.is_some();
     let run = |r: usize| -> (Vec<f64>, f64, f64, usize, f64) {
         let mut w = work();
-        let mut x = objective.x0.clone();
+        let mut x = match (&guess, r) {
+            (Some(g), 0) => g.0.clone(),
+            _ => objective.x0.clone(),
+        };
+        // The last evaluation's (judged, deepest) penetration: the accepted step's when the
+        // optimiser reports an iteration.
+        let last = std::cell::Cell::new((f64::INFINITY, f64::INFINITY));
         if r > 0 {
             let mut rng = SplitMix64::new(
                 settings.seed ^ ((j as u64) << 32) ^ (r as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
@@ -428,9 +473,16 @@ fn solve_segment(
             &lower,
             &upper,
             &lbfgs,
-            |x, g| objective.cost(x, Some(g), &mut w).0,
+            |x, g| {
+                let (c, deepest, judged) = objective.cost(x, Some(g), &mut w);
+                last.set((judged, deepest));
+                c
+            },
             |_, _| {
-                if control.should_stop() {
+                let (judged, deepest) = last.get();
+                // Only a warm start stops on its bar: a cold start runs on past the tolerance,
+                // as it always has, for the clearance its margin asks.
+                if control.should_stop() || (bar.is_some() && done(judged, deepest)) {
                     ControlFlow::Break(())
                 } else {
                     ControlFlow::Continue(())
@@ -441,9 +493,13 @@ fn solve_segment(
         let (cost, deepest, judged) = objective.cost(&x, None, &mut w);
         (x, cost, judged, rep.iterations, deepest)
     };
-    let mut best = run(0);
+    // A guess as good as the previous plan here already is taken as it is.
+    let mut best = match &guess {
+        Some(g) if bar.is_some() && done(g.2, g.4) => g.clone(),
+        _ => run(0),
+    };
     report.iterations = best.3;
-    if best.2 > settings.tolerance && settings.restarts > 1 && !control.should_stop() {
+    if !done(best.2, best.4) && settings.restarts > 1 && !control.should_stop() {
         let others = par_range(settings.restarts - 1, |r| run(r + 1));
         report.starts = settings.restarts;
         for (r, cand) in others.into_iter().enumerate() {
@@ -617,6 +673,17 @@ mod tests {
         init: &Trajectory,
         settings: &CollisionFreeSettings,
     ) -> (Trajectory, Vec<SegmentReport>) {
+        plan_arm_from(model, scene, init, settings, None)
+    }
+
+    /// `plan_arm`, with a warm start's guess.
+    fn plan_arm_from(
+        model: &Model,
+        scene: &Scene,
+        init: &Trajectory,
+        settings: &CollisionFreeSettings,
+        warm: Option<WarmGuess>,
+    ) -> (Trajectory, Vec<SegmentReport>) {
         let pairs = SelfCollisionPairs::new(model);
         let segments = [SegmentFreedom {
             free_joints: (0..model.nv()).map(|j| j >= 6).collect(),
@@ -631,8 +698,59 @@ mod tests {
             segments: &segments,
             sample_times: &sample_times,
             keep: &[],
+            warm,
         };
         unbounded(|c| collision_free(&problem, init, settings, c))
+    }
+
+    #[test]
+    fn a_warm_guess_as_free_as_the_previous_plan_is_taken_without_restarts() {
+        // A wall the upper arm must cross (its swing passes the horizontal, and the limits keep
+        // it from swinging round the back): phase 2 cannot free the segment, and runs all its
+        // restarts for the depth it can.
+        let model = arm();
+        let scene = one_box(DVec3::new(0.55, 0.0, 0.0), DVec3::new(0.45, 0.5, 0.02));
+        let init = arm_segment(&model, [-1.2, 0.3], [1.2, -0.3], 4);
+        let settings = CollisionFreeSettings::default();
+        let (cold, rep) = plan_arm(&model, &scene, &init, &settings);
+        let was = rep[0].clone();
+        assert!(!was.collision_free, "{was:?}");
+        assert_eq!(was.starts, settings.restarts, "{was:?}");
+        assert!(!was.from_previous);
+        // A re-plan given that result and its depth keeps it, and runs nothing.
+        let depth = [Some(was.penetration_after)];
+        let warm = WarmGuess {
+            trajectory: &cold,
+            depth: &depth,
+        };
+        let (out, rep) = plan_arm_from(&model, &scene, &init, &settings, Some(warm));
+        assert_eq!(out, cold);
+        assert_eq!((rep[0].starts, rep[0].iterations), (1, 0), "{:?}", rep[0]);
+        assert!(rep[0].from_previous);
+        assert_eq!(rep[0].penetration_after, was.penetration_after);
+        // Where the contacts changed (no depth to match), the guess is only the first start:
+        // the restarts run as without it.
+        let warm = WarmGuess {
+            trajectory: &cold,
+            depth: &[None],
+        };
+        let (_, rep) = plan_arm_from(&model, &scene, &init, &settings, Some(warm));
+        assert!(rep[0].from_previous);
+        assert_eq!(rep[0].starts, settings.restarts, "{:?}", rep[0]);
+        assert!(rep[0].penetration_after <= was.penetration_after + 1e-9);
+        // A guess that costs more than the initial motion is not taken.
+        let mut bad = cold.clone();
+        bad.q
+            .iter_mut()
+            .skip(6)
+            .step_by(model.nv())
+            .for_each(|q| *q = 0.0);
+        let warm = WarmGuess {
+            trajectory: &bad,
+            depth: &depth,
+        };
+        let (_, rep) = plan_arm_from(&model, &scene, &init, &settings, Some(warm));
+        assert!(!rep[0].from_previous, "{:?}", rep[0]);
     }
 
     #[test]

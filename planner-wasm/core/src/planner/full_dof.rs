@@ -37,7 +37,9 @@ use std::ops::ControlFlow;
 
 use glam::DVec3;
 
-use crate::algorithm::{balance_derivatives, balance_residual, rnea_derivatives_vjp, ContactForce};
+use crate::algorithm::{
+    balance_derivatives_vjp, balance_residual, rnea_derivatives_vjp, ContactForce,
+};
 use crate::collision::SelfCollisionPairs;
 use crate::data::Data;
 use crate::model::Model;
@@ -291,6 +293,13 @@ pub struct FullDofProblem<'a> {
     /// the initial trajectory at the held keyframes; its forces are `kept_forces` where those
     /// have the same contacts. Phase 3 starts from whichever of the two costs less.
     pub warm_guess: Option<&'a Trajectory>,
+    /// The previous plan's final trajectory (a warm start's; its forces are `kept_forces`).
+    /// When the intervals phase 3 optimises hold the same contacts as there, the bars `stop_*`
+    /// are raised to that plan's worst residual, slip and penetration over those intervals: a
+    /// re-plan is done once the part it re-plans is as good as it was. The truck's plan, which
+    /// nothing balances, stalled at 1.9 × body weight; a re-plan after a turned head ran on for
+    /// 150 iterations of what it had already had.
+    pub previous: Option<&'a Trajectory>,
 }
 
 /// Friction-pyramid coefficients of phase 3's forces (in units of m·g), per keyframe interval and
@@ -742,8 +751,23 @@ impl<'p, 'a> Objective<'p, 'a> {
         let (wf, wm) = self.balance_weights();
         for (s, hw) in &self.samples[k][part] {
             self.load_sample(x, k, *s, w);
+            // The balance term's weights per residual row: its gradient is gᵀ ∂r/∂(q, q̇, q̈).
+            let weights = |r: &crate::spatial::Force| {
+                let gfv = r.linear * (2.0 * wf * inv_n);
+                let gmv = r.angular * (2.0 * wm * inv_n);
+                [gfv.x, gfv.y, gfv.z, gmv.x, gmv.y, gmv.z]
+            };
             let r = if want_grad {
-                balance_derivatives(model, &mut w.data, &w.q, &w.qd, &w.qdd, &w.contacts)
+                balance_derivatives_vjp(
+                    model,
+                    &mut w.data,
+                    &w.q,
+                    &w.qd,
+                    &w.qdd,
+                    &w.contacts,
+                    weights,
+                    [&mut w.gq, &mut w.gqd, &mut w.gqdd],
+                )
             } else {
                 balance_residual(model, &mut w.data, &w.q, &w.qd, &w.qdd, &w.contacts)
             };
@@ -754,20 +778,8 @@ impl<'p, 'a> Objective<'p, 'a> {
                 out.stats.max_force_residual.max(rf.length() / self.weight);
             out.stats.max_moment_residual = out.stats.max_moment_residual.max(rm.length());
             if want_grad {
-                let gfv = rf * (2.0 * wf * inv_n);
-                let gmv = rm * (2.0 * wm * inv_n);
-                let g6 = [gfv.x, gfv.y, gfv.z, gmv.x, gmv.y, gmv.z];
-                for c in 0..nv {
-                    let (mut a, mut b, mut d) = (0.0, 0.0, 0.0);
-                    for (row, g) in g6.iter().enumerate() {
-                        a += w.data.dbal_dq.data[row * nv + c] * g;
-                        b += w.data.dbal_dv.data[row * nv + c] * g;
-                        d += w.data.dbal_da.data[row * nv + c] * g;
-                    }
-                    w.gq[c] = a;
-                    w.gqd[c] = b;
-                    w.gqdd[c] = d;
-                }
+                let g = weights(&r);
+                let (gfv, gmv) = (DVec3::new(g[0], g[1], g[2]), DVec3::new(g[3], g[4], g[5]));
                 // ∂/∂f of g_f·r_f + g_m·(r × f) = g_f + g_m × r.
                 w.gf.clear();
                 for ct in &w.contacts {
@@ -1149,6 +1161,18 @@ impl<'p, 'a> Objective<'p, 'a> {
         }
     }
 
+    /// The variables of `traj` with forces: `kept`'s where an interval holds the same contacts
+    /// there, solved afresh at the samples elsewhere (`initial_forces`).
+    fn with_forces(&self, traj: &Trajectory, kept: Option<&ForceCoefficients>) -> Vec<f64> {
+        let mut x = vec![0.0; self.n_vars()];
+        x[..self.vars.len()].copy_from_slice(&self.vars.gather(traj));
+        self.initial_forces(&mut x, |k| kept.is_some_and(|f| self.same_points(f, k)));
+        if let Some(kept) = kept {
+            self.copy_forces(kept, &mut x, |_| true);
+        }
+        x
+    }
+
     /// Copies `kept`'s coefficients into x's β block for the intervals held whole whose contacts
     /// are the same in both.
     fn copy_kept_forces(&self, kept: &ForceCoefficients, x: &mut [f64]) {
@@ -1290,13 +1314,7 @@ pub fn full_dof(
         }
     }
     let from_warm_guess = problem.warm_guess.is_some_and(|guess| {
-        let mut xg = vec![0.0; n];
-        xg[..nk].copy_from_slice(&obj.vars.gather(guess));
-        let kept = |k: usize| problem.kept_forces.is_some_and(|f| obj.same_points(f, k));
-        obj.initial_forces(&mut xg, kept);
-        if let Some(kept) = problem.kept_forces {
-            obj.copy_forces(kept, &mut xg, |_| true);
-        }
+        let mut xg = obj.with_forces(guess, problem.kept_forces);
         crate::optim::lbfgsb::project(&mut xg, &lower, &upper);
         let better = obj.evaluate(&xg, None).0 < obj.evaluate(&x, None).0;
         if better {
@@ -1304,6 +1322,25 @@ pub fn full_dof(
         }
         better
     });
+    // The bars: `stop_*`, raised to the previous plan's worst values over the optimised
+    // intervals where it had the same contacts there.
+    let mut bars = [
+        settings.stop_force_residual,
+        settings.stop_slip,
+        settings.stop_penetration,
+    ];
+    if let (Some(prev), Some(kept)) = (problem.previous, problem.kept_forces) {
+        let optimised = (0..problem.held.len()).filter(|&k| !obj.held_whole[k]);
+        if optimised.clone().all(|k| obj.same_points(kept, k)) && prev.len() == initial.len() {
+            let s = obj.evaluate(&obj.with_forces(prev, Some(kept)), None).1;
+            for (b, v) in bars
+                .iter_mut()
+                .zip([s.max_force_residual, s.max_slip, s.max_penetration])
+            {
+                *b = b.max(v);
+            }
+        }
+    }
     let last = Cell::new(FullDofStats::default());
     // The stats of the optimiser's current iterate (from its evaluation: the result's need not
     // be measured again), unknown until a first evaluation has ended.
@@ -1407,9 +1444,9 @@ pub fn full_dof(
                     ("collision", s.collision),
                 ],
             });
-            let done = s.max_force_residual <= settings.stop_force_residual
-                && s.max_slip <= settings.stop_slip
-                && s.max_penetration <= settings.stop_penetration;
+            let done = s.max_force_residual <= bars[0]
+                && s.max_slip <= bars[1]
+                && s.max_penetration <= bars[2];
             early_stop.set(if done {
                 Some(EarlyStop::Reached)
             } else if watch.stalled([s.max_force_residual, s.max_slip, s.max_penetration]) {
@@ -1629,6 +1666,7 @@ mod standing {
             fixed_keyframes: &[],
             kept_forces: None,
             warm_guess: None,
+            previous: None,
         }
     }
 
@@ -1940,6 +1978,7 @@ mod standing {
         let run = |guess: &Trajectory| {
             let p = FullDofProblem {
                 warm_guess: Some(guess),
+                previous: None,
                 kept_forces: Some(&first.coefficients),
                 ..problem(&s)
             };
@@ -1960,6 +1999,46 @@ mod standing {
             far.q[k * far.nv + x] += 0.2;
         }
         assert!(!run(&far).from_warm_guess);
+    }
+
+    #[test]
+    fn a_re_plan_stops_once_it_is_as_good_as_the_previous_plan_was() {
+        // Bars no plan reaches (a zero residual), no stall watch: the first plan runs all its
+        // iterations. A re-plan from it, told it is the previous plan, is as good after its
+        // first iteration and stops there; told nothing of it, it runs them all again.
+        let s = setup(DVec3::new(0.04, 0.0, 0.0));
+        let settings = FullDofSettings {
+            stop_force_residual: 0.0,
+            stop_slip: 0.0,
+            stop_penetration: 0.0,
+            stall_window: 0,
+            max_iterations: 30,
+            ..FullDofSettings::default()
+        };
+        let first = unbounded(|c| full_dof(&problem(&s), &s.initial, &settings, c));
+        assert_eq!(first.report.iterations, 30, "{:?}", first.report);
+        let run = |previous| {
+            let p = FullDofProblem {
+                warm_guess: Some(&first.trajectory),
+                previous,
+                kept_forces: Some(&first.coefficients),
+                ..problem(&s)
+            };
+            unbounded(|c| full_dof(&p, &s.initial, &settings, c))
+        };
+        let again = run(Some(&first.trajectory));
+        assert!(again.from_warm_guess);
+        assert_eq!(again.early_stop, Some(EarlyStop::Reached));
+        assert_eq!(again.report.iterations, 1, "{:?}", again.report);
+        let (a, b) = (again.stats, first.stats);
+        assert!(
+            a.max_force_residual <= b.max_force_residual,
+            "{a:?} against {b:?}"
+        );
+        assert!(a.max_slip <= b.max_slip && a.max_penetration <= b.max_penetration);
+        let blind = run(None);
+        assert_eq!(blind.early_stop, None);
+        assert_eq!(blind.report.iterations, 30, "{:?}", blind.report);
     }
 
     #[test]

@@ -5,7 +5,9 @@ use serde::Serialize;
 
 use crate::collision::SelfCollisionPairs;
 use crate::model::{Limb, Model};
-use crate::planner::collision_free::{collision_free, CollisionFreeProblem, SegmentReport};
+use crate::planner::collision_free::{
+    collision_free, CollisionFreeProblem, SegmentReport, WarmGuess,
+};
 use crate::planner::control::{Control, Progress};
 use crate::planner::display::DisplayFrames;
 use crate::planner::full_dof::{
@@ -80,6 +82,10 @@ pub struct WarmStart {
     pub points: Vec<BodyPoint>,
     pub held: Vec<Vec<HeldContact>>,
     pub skip_scene: Vec<Vec<bool>>,
+    /// Its phase-1 motion before the projection onto the holds, and the holds of each segment
+    /// (`PlanOutput::interpolated`, `segment_held`).
+    pub interpolated: Trajectory,
+    pub segment_held: Vec<Vec<HeldContact>>,
     /// The input repair that made its key poses, for a re-plan that repairs again only the
     /// poses an edit reached (`pipeline::ScenarioPlan::warm_start`; `None` from `of`).
     pub repair: Option<RepairMemo>,
@@ -105,6 +111,8 @@ impl WarmStart {
             points: out.points.clone(),
             held: out.held.clone(),
             skip_scene: out.skip_scene.clone(),
+            interpolated: out.interpolated.clone(),
+            segment_held: out.segment_held.clone(),
             repair: None,
         }
     }
@@ -259,6 +267,13 @@ pub struct PlanOutput {
     pub held: Vec<Vec<HeldContact>>,
     #[serde(skip)]
     pub skip_scene: Vec<Vec<bool>>,
+    /// Phase 1's motion before its keyframes were moved onto the holds, and per segment the
+    /// contacts held there (`ContactSchedule::segment_held`): a warm start moves again only the
+    /// keyframes whose interpolation or holds changed (`project_onto_contacts`).
+    #[serde(skip)]
+    pub interpolated: Trajectory,
+    #[serde(skip)]
+    pub segment_held: Vec<Vec<HeldContact>>,
     /// Segments phase 3 optimised (all of them, unless a warm start kept some).
     pub reoptimised_segments: Vec<usize>,
     /// Phase 3 started those segments from the previous plan moved by the edit (a warm start's
@@ -366,7 +381,14 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     )?;
     let key_keyframes = key_keyframes_of(&inserted);
     let (held, skip) = schedule.per_interval(&key_keyframes);
-    let initial = project_onto_contacts(model, &schedule, &key_keyframes, &interpolated, params);
+    let initial = project_onto_contacts(
+        model,
+        &schedule,
+        &key_keyframes,
+        &interpolated,
+        params,
+        input.warm,
+    );
     let times = initial.frame_times(input.frames);
     let pairs = SelfCollisionPairs::new(model);
     let t1 = (control.now)();
@@ -397,9 +419,11 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         // The same frame times (the same frame count over the same durations).
         w.frames == input.frames && w.durations == input.durations && w.points == schedule.points
     });
-    let same_contacts = |k: usize| {
-        prev.is_some_and(|w| w.held.get(k) == held.get(k) && w.skip_scene.get(k) == skip.get(k))
+    // Keyframe interval k holds the contacts and leaves out the capsules it did in plan w.
+    let same_holds = |w: &WarmStart, k: usize| {
+        w.held.get(k) == held.get(k) && w.skip_scene.get(k) == skip.get(k)
     };
+    let same_contacts = |k: usize| prev.is_some_and(|w| same_holds(w, k));
     let snap = |traj: &Trajectory,
                 src: ForceSource,
                 was: Option<&Snapshot>,
@@ -460,6 +484,51 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     if let Some(w) = keeping {
         warm_copy(&mut initial2, &w.collision_free.trajectory, false);
     }
+    // The keyframes of the segments kept, ends included.
+    let mut fixed = vec![false; initial.len()];
+    for (s, w) in key_keyframes.windows(2).enumerate() {
+        if kept[s] {
+            fixed[w[0]..=w[1]].iter_mut().for_each(|f| *f = true);
+        }
+    }
+    // `base` where `fixed`, elsewhere the previous plan's `was` moved by the edit: plus what
+    // phase 1 now gives less what it gave then (`then`).
+    let moved_by_edit = |base: &Trajectory, was: &Trajectory, then: &Trajectory| {
+        let mut guess = base.clone();
+        for k in (0..guess.len()).filter(|&k| !fixed[k]) {
+            for (into, was, now, then) in [
+                (&mut guess.q, &was.q, &initial.q, &then.q),
+                (&mut guess.qd, &was.qd, &initial.qd, &then.qd),
+            ] {
+                for c in k * nv..(k + 1) * nv {
+                    into[c] = was[c] + (now[c] - then[c]);
+                }
+            }
+        }
+        guess
+    };
+    // Phase 2 may start the segments it solves from the previous plan's collision-free motion,
+    // moved by what the edit changed in phase 1 (as phase 3 below), and is done there once they
+    // are as free as they were, where they hold the contacts they held.
+    let guess2 = comparable.map(|w| {
+        moved_by_edit(
+            &initial2,
+            &w.collision_free.trajectory,
+            &w.initial.trajectory,
+        )
+    });
+    let depth2: Vec<Option<f64>> = key_keyframes
+        .windows(2)
+        .enumerate()
+        .map(|(s, e)| {
+            let w = comparable?;
+            let same = (e[0]..e[1]).all(|k| same_holds(w, k));
+            w.phase2
+                .get(s)
+                .filter(|_| same)
+                .map(|r| r.penetration_after)
+        })
+        .collect();
     let p2 = CollisionFreeProblem {
         model,
         scene: input.scene,
@@ -468,6 +537,10 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         segments: &schedule.segments,
         sample_times: &times,
         keep: &kept,
+        warm: guess2.as_ref().map(|trajectory| WarmGuess {
+            trajectory,
+            depth: &depth2,
+        }),
     };
     let (collision_free_traj, mut phase2) = collision_free(&p2, &initial2, &cf_settings, control);
     if let Some(w) = input.warm {
@@ -488,12 +561,6 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
 
     // Phase 3, from the previous plan where a warm start keeps a segment.
     let mut start3 = collision_free_traj.clone();
-    let mut fixed = vec![false; start3.len()];
-    for (s, w) in key_keyframes.windows(2).enumerate() {
-        if kept[s] {
-            fixed[w[0]..=w[1]].iter_mut().for_each(|f| *f = true);
-        }
-    }
     if let Some(w) = keeping {
         warm_copy(&mut start3, &w.final_.trajectory, true);
     }
@@ -501,25 +568,8 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     // edit changed in phase 1 (a turned head, a dragged hand): near its optimum when the edit is
     // small. It takes that start when it costs less than phase 2's (also when the edit reached
     // every segment, as any edit of a two-pose motion does).
-    let warm_guess = comparable.map(|w| {
-        let (mut guess, was) = (start3.clone(), &w.final_.trajectory);
-        for k in (0..guess.len()).filter(|&k| !fixed[k]) {
-            for (into, was, now, then) in [
-                (&mut guess.q, &was.q, &initial.q, &w.initial.trajectory.q),
-                (
-                    &mut guess.qd,
-                    &was.qd,
-                    &initial.qd,
-                    &w.initial.trajectory.qd,
-                ),
-            ] {
-                for c in k * nv..(k + 1) * nv {
-                    into[c] = was[c] + (now[c] - then[c]);
-                }
-            }
-        }
-        guess
-    });
+    let warm_guess =
+        comparable.map(|w| moved_by_edit(&start3, &w.final_.trajectory, &w.initial.trajectory));
     let p3 = FullDofProblem {
         model,
         scene: input.scene,
@@ -532,6 +582,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         fixed_keyframes: if keeping.is_some() { &fixed } else { &[] },
         kept_forces: comparable.map(|w| &w.forces),
         warm_guess: warm_guess.as_ref(),
+        previous: comparable.map(|w| &w.final_.trajectory),
     };
     // A cancel (or the end of the budget) before phase 3 keeps the collision-free motion as the
     // final one: phase 3's set-up alone (a force solve at every sample) takes longer than a
@@ -651,6 +702,8 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         reoptimised_segments: (0..n - 1).filter(|&s| !kept[s]).collect(),
         held,
         skip_scene: skip,
+        interpolated,
+        segment_held: schedule.segment_held.clone(),
         phase3_from_previous: result.as_ref().is_some_and(|r| r.from_warm_guess),
         key_poses: input.poses.to_vec(),
         durations: input.durations.to_vec(),
@@ -676,8 +729,16 @@ fn project_onto_contacts(
     key_keyframes: &[usize],
     traj: &Trajectory,
     params: &PlanParams,
+    warm: Option<&WarmStart>,
 ) -> Trajectory {
     use crate::planner::ik::{solve_ik, IkProblem, PointGoal};
+    // A keyframe interpolated as in a warm start's plan, holding the same contacts at the same
+    // points, comes out as it did there (the solve depends on nothing else).
+    let memo = warm.filter(|w| {
+        w.points == schedule.points
+            && w.interpolated.len() == traj.len()
+            && w.interpolated.nv == traj.nv
+    });
     let nv = model.nv();
     let interior: Vec<(usize, usize)> = key_keyframes
         .windows(2)
@@ -689,6 +750,11 @@ fn project_onto_contacts(
         let q = traj.q_at(i);
         if held.is_empty() {
             return q.to_vec();
+        }
+        if let Some(w) = memo {
+            if w.segment_held.get(j) == Some(held) && w.interpolated.q_at(i) == q {
+                return w.initial.trajectory.q_at(i).to_vec();
+            }
         }
         // Only the joints of the held limbs' own chains move (not the root or the spine, which
         // would drag the other limbs), close to the interpolated values.
