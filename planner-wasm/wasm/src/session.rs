@@ -87,6 +87,8 @@ impl PageContact {
 }
 
 struct Job {
+    /// When `start` was called (`Date.now()`, ms).
+    started_at: f64,
     /// The parameters the plan runs with.
     params: PlanParams,
     cancel: AtomicBool,
@@ -404,6 +406,7 @@ impl Session {
             .filter(|(k, _)| *k == key)
             .map(|(_, w)| w.clone());
         let job = Arc::new(Job {
+            started_at: js_sys::Date::now(),
             params: params.clone(),
             cancel: AtomicBool::new(false),
             cancelled_at: Mutex::new(None),
@@ -429,6 +432,15 @@ impl Session {
                 progress: &progress,
             };
             let r = plan_scenario_warm(&sc, &params, warm.as_deref(), &control);
+            // Free what only this run holds before the result is published: once `finish` has
+            // it, the session drops its own copy of the previous warm start, and a clone still
+            // held here would keep that (about a megabyte) alive on this thread for a moment, so
+            // the heap measured right after a plan would now and then count it.
+            drop(warm);
+            drop(params);
+            if let Ok(mut slot) = job.progress.lock() {
+                *slot = None;
+            }
             if let Ok(mut slot) = job.result.lock() {
                 *slot = Some((r, now()));
             }
@@ -489,6 +501,13 @@ impl Session {
             // The plan's plain-language findings, when result_json does not carry them itself.
             o.entry("diagnostics")
                 .or_insert_with(|| serde_json::json!(plan.output.diagnostics));
+            // The input repair's time and the whole run's, from start to result (ms), as
+            // `poise plan` writes them.
+            o.insert("repair_ms".into(), serde_json::json!(plan.repair_ms));
+            o.insert(
+                "wall_ms".into(),
+                serde_json::json!(returned_at - job.started_at),
+            );
             // How long the planner took to stop after `cancel` (ms), when it was cancelled.
             let cancelled_at = job.cancelled_at.lock().ok().and_then(|t| *t);
             if let (true, Some(c)) = (plan.output.cancelled, cancelled_at) {

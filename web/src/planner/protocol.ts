@@ -217,6 +217,9 @@ export interface PlanReport {
   fps: number;
   threads: number;
   timings_ms: { phase1: number; phase2: number; phase3: number; metrics: number; total: number };
+  /** The input repair before phase 1, and the planner's run from start to result (ms). */
+  repair_ms?: number;
+  wall_ms?: number;
   metrics: PlanMetrics;
   cancelled: boolean;
   /** Threaded build, a cancelled plan: ms from the worker's cancel to the planner's return. */

@@ -208,14 +208,20 @@ function postProgress(id: number, p: PollState, started: number) {
 
 const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
 
-/** Between two polls of a running plan; after a cancel, the plan returns within tens of ms. */
-const POLL_MS = 50, POLL_AFTER_CANCEL_MS = 5;
-let pollMs = POLL_MS;
+/**
+ * Between two polls of a running plan: a quarter of the time it has run so far, from 2 ms up to
+ * POLL_MS, so a warm re-plan of 20 ms is seen done within a few ms (a fixed 50 ms pause made
+ * every re-plan take at least that long) while a long plan is asked 20 times a second. After a
+ * cancel, the plan returns within tens of ms.
+ */
+const POLL_FIRST_MS = 2, POLL_MS = 50, POLL_AFTER_CANCEL_MS = 5;
+let cancelling = false;
 /** Ends the current pause between two polls at once (set while a plan pauses). */
 let wakePoll: (() => void) | null = null;
-function pollPause(): Promise<void> {
+function pollPause(runningMs: number): Promise<void> {
+  const ms = cancelling ? POLL_AFTER_CANCEL_MS : Math.min(Math.max(runningMs / 4, POLL_FIRST_MS), POLL_MS);
   return new Promise((resolve) => {
-    const t = setTimeout(resolve, pollMs);
+    const t = setTimeout(resolve, ms);
     wakePoll = () => { clearTimeout(t); resolve(); };
   });
 }
@@ -308,7 +314,7 @@ async function plan(id: number, name: string, project: Project, params?: Record<
         break;
       }
       postProgress(id, p, started);
-      await pollPause();
+      await pollPause(performance.now() - started);
     }
     const report = JSON.parse(s.finish()) as PlanReport;
     const elapsedMs = performance.now() - started;
@@ -327,7 +333,7 @@ async function plan(id: number, name: string, project: Project, params?: Record<
     };
   } finally {
     planning = null;
-    pollMs = POLL_MS;
+    cancelling = false;
     wakePoll = null;
     delete g.poiseProgress;
   }
@@ -378,7 +384,7 @@ async function handle(req: Request): Promise<unknown> {
     case 'cancel':
       if (planning === null || !session) return { cancelled: false };
       session.s.cancel();
-      pollMs = POLL_AFTER_CANCEL_MS;
+      cancelling = true;
       wakePoll?.();
       return { cancelled: true };
     case 'export':
