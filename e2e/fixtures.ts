@@ -1,6 +1,7 @@
 /**
- * The test fixture every e2e test uses: a page on which any `pageerror` or console error fails
- * the test (collected, and checked after the test body).
+ * The test fixture every e2e test uses: a page on which any `pageerror`, console error or
+ * three.js warning (a use of its API that it has deprecated or cannot honour) fails the test
+ * (collected, and checked after the test body).
  */
 import { test as base, expect, type Page } from '@playwright/test';
 
@@ -10,6 +11,7 @@ export const test = base.extend<{ page: Page }>({
     page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
     page.on('console', (m) => {
       if (m.type() === 'error') problems.push(`console error: ${m.text()}`);
+      else if (m.type() === 'warning' && m.text().startsWith('THREE.')) problems.push(`three.js warning: ${m.text()}`);
     });
     await use(page);
     expect(problems, 'the page reported errors').toEqual([]);

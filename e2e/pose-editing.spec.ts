@@ -92,6 +92,7 @@ test('dragging a foot in contact snaps it onto the floor and stores its target',
   await openApp(page);
   await page.getByRole('button', { name: 'Key pose 2', exact: true }).click();
   await page.getByRole('button', { name: 'Drag left foot' }).click();
+  await expect.poll(() => page.evaluate(() => (window as any).poise.poseEditor.shownPose?.index)).toBe(1);
   const r = await page.evaluate(async () => {
     const e = (window as any).poise.poseEditor;
     const from = e.handlePosition() as number[];
@@ -110,6 +111,37 @@ test('dragging a foot in contact snaps it onto the floor and stores its target',
   expect(lf.detected).toBeUndefined();
   expect(lf.position[0]).toBeCloseTo(r.reply.snapped_to[0], 6);
   await expect(balance(page)).toHaveAttribute('data-verdict', /balanced|com_outside_support/);
+});
+
+test('a drag begun right after picking another key pose cannot edit the pose shown before', async ({ page }) => {
+  await openApp(page);
+  await page.getByRole('button', { name: 'Drag left foot' }).click();
+  const r = await page.evaluate(async () => {
+    const w = (window as any).poise, e = w.poseEditor;
+    const before = JSON.stringify(w.store.project.keyPoses);
+    const onFirst = e.handlePosition() as number[];
+    // In one task, so the second pose's motion (from the worker) cannot have arrived yet.
+    w.store.select(w.store.project.keyPoses[1].id);
+    const meanwhile = { handle: e.handlePosition(), shown: e.shownPose };
+    let refused = '';
+    try {
+      await e.dragTo([onFirst[0] + 0.1, onFirst[1], onFirst[2] + 0.05]);
+    } catch (err) {
+      refused = (err as Error).message;
+    }
+    const unchanged = JSON.stringify(w.store.project.keyPoses) === before;
+    const t0 = performance.now();
+    while (e.shownPose?.index !== 1 && performance.now() - t0 < 10_000) await new Promise((f) => setTimeout(f, 10));
+    return { onFirst, meanwhile, refused, unchanged, onSecond: e.handlePosition() as number[] | null };
+  });
+  expect(r.meanwhile.handle, 'a handle while the picked pose is on its way').toBeNull();
+  expect(r.meanwhile.shown).toBeNull();
+  expect(r.refused).toContain('select a limb of a shown key pose first');
+  expect(r.unchanged, 'the key poses after a drag begun before the picked pose showed').toBe(true);
+  // Then the handle is on the second pose's left foot, which is not where the first pose has it.
+  expect(r.onSecond).not.toBeNull();
+  const apart = Math.hypot(...r.onSecond!.map((v, k) => v - r.onFirst[k]));
+  expect(apart).toBeGreaterThan(0.05);
 });
 
 test('after a drag, re-planning changes the motion only near the edited key pose', async ({ page }, testInfo) => {

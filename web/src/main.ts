@@ -399,6 +399,7 @@ async function showSelectedPose() {
   const token = ++poseToken;
   const ks = store.project.keyPoses;
   const index = Math.max(0, ks.findIndex((k) => k.id === store.selectedId));
+  poseEditor.expect(ks[index].id);
   let motion: PoseMotion;
   try {
     motion = await planner.pose(index, ks[index], store.project.settings);

@@ -74,6 +74,8 @@ export class PoseEditor {
   private readonly output = byId<HTMLOutputElement>('balance');
   private readonly detail = byId<HTMLParagraphElement>('balance-detail');
   private shown: ShownPose | null = null;
+  /** Another key pose than the shown one is on its way to the screen (see `expect`). */
+  private stale = false;
   private limb: DragTarget | null = null;
   /** The pose being dragged: its id, and the configuration of the newest answer. */
   private drag: { id: string; index: number; pose: KeyPose; q: number[]; last: DragReply | null } | null = null;
@@ -147,10 +149,27 @@ export class PoseEditor {
     this.render();
   }
 
+  /** The key pose the handle is on (index and id), or null while none is or another is on its way. */
+  get shownPose(): { index: number; id: string } | null {
+    return this.shown && !this.stale ? { index: this.shown.index, id: this.shown.pose.id } : null;
+  }
+
+  /**
+   * Key pose `id` is about to be shown (its motion comes from the worker a few milliseconds later):
+   * if another one is on screen, its handle hides until then, so a drag begun meanwhile cannot
+   * edit the pose that was shown before.
+   */
+  expect(id: string) {
+    if (this.drag || !this.shown || this.shown.pose.id === id) return;
+    this.stale = true;
+    this.placeHandle();
+  }
+
   /** A key pose is on screen (null: something else is, e.g. a plan): re-place the handle, re-check the balance. */
   setShown(s: ShownPose | null) {
     if (this.drag) return; // the drag's own answers are on screen
     this.shown = s;
+    this.stale = false;
     this.placeHandle();
     this.render();
     this.refreshBalance();
@@ -188,7 +207,7 @@ export class PoseEditor {
   }
 
   private placeHandle() {
-    const s = this.shown, limb = this.limb;
+    const s = this.stale ? null : this.shown, limb = this.limb;
     const at = s && limb ? handleAt(s.motion, s.character, limb) : null;
     if (at) {
       this.handle.position.set(at[0], at[1], at[2]);
@@ -204,8 +223,13 @@ export class PoseEditor {
 
   private beginDrag() {
     const s = this.shown;
-    if (!s || !this.limb) return;
-    this.drag = { id: s.pose.id, index: s.index, pose: s.pose, q: [...s.pose.q], last: null };
+    if (!s || this.stale || !this.limb) return;
+    // The store's pose, not the one drawn: an edit of it (an undo, a contact toggled) may have
+    // been made since, its new motion still on the way.
+    const index = this.store.project.keyPoses.findIndex((k) => k.id === s.pose.id);
+    if (index < 0) return;
+    const pose = this.store.project.keyPoses[index];
+    this.drag = { id: pose.id, index, pose, q: [...pose.q], last: null };
   }
 
   private moveTo(target: Vec3) {
