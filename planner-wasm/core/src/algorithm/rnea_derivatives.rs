@@ -116,7 +116,8 @@ pub fn rnea_derivatives(
 }
 
 /// The matrices of [`rnea_derivatives`] from a derivative pass already run at the same state
-/// and contacts: `balance_derivatives` runs one, so a caller that wants both runs the pass once.
+/// and contacts: `balance_derivatives` (and `balance_derivatives_vjp`) runs one, so a caller that
+/// wants both runs the pass once.
 pub fn rnea_derivative_matrices(model: &Model, data: &mut Data) {
     let nv = model.nv();
     data.dtau_dq.fill_zero();

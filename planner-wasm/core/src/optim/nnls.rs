@@ -140,7 +140,6 @@ pub fn nnls_gram(g: &[f64], h: &[f64], x: &mut [f64], ws: &mut NnlsWorkspace) ->
                 x[i] += alpha * (ws.s[k] - x[i]);
             }
             x[blocked] = 0.0;
-            let before = ws.idx.len();
             for i in 0..n {
                 if ws.passive[i] && x[i] <= tol {
                     x[i] = 0.0;
@@ -148,11 +147,12 @@ pub fn nnls_gram(g: &[f64], h: &[f64], x: &mut [f64], ws: &mut NnlsWorkspace) ->
                     changes += 1;
                 }
             }
+            // Factor again from the first row that moved: the rows before it are those of the
+            // same leading variables.
             let passive = &ws.passive;
-            ws.idx.retain(|&i| passive[i]);
-            // Factor again from the first row that moved.
-            if ws.idx.len() < before {
-                for a in 0..ws.idx.len() {
+            if let Some(first) = ws.idx.iter().position(|&i| !passive[i]) {
+                ws.idx.retain(|&i| passive[i]);
+                for a in first..ws.idx.len() {
                     if !ws.factor_row(g, n, a) {
                         return None;
                     }

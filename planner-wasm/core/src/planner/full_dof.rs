@@ -26,7 +26,8 @@
 //! `w_key`). Joint position and velocity limits are the box constraints of L-BFGS-B (Sec. 4.4).
 //!
 //! The gradient is exact and analytic: dynamics derivatives from `algorithm::rnea_derivatives`
-//! and `balance_derivatives`, collision from contact normals, all mapped to keyframes through the
+//! and `balance_derivatives` (as products with the cost's weights, `rnea_derivatives_vjp` and
+//! `balance_derivatives_vjp`), collision from contact normals, all mapped to keyframes through the
 //! Hermite weights. Intervals are evaluated in parallel and their gradients summed in interval
 //! order, so the result does not depend on the thread count. `Gradient::Numerical` instead
 //! computes central differences over each variable's local support, the paper's scheme, for
@@ -825,7 +826,7 @@ impl<'p, 'a> Objective<'p, 'a> {
                         }
                     }
                 }
-                // hᵀ ∂τ/∂(q, q̇, q̈) from balance_derivatives' derivative pass at this state.
+                // hᵀ ∂τ/∂(q, q̇, q̈) from balance_derivatives_vjp's derivative pass at this state.
                 rnea_derivatives_vjp(model, &mut w.data, &w.h, &mut w.gq, &mut w.gqd, &mut w.gqdd);
             }
             // Joint positions outside their ranges (the box constraints hold only the keyframes;
