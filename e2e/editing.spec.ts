@@ -60,6 +60,30 @@ test('key-pose edits undo and redo with buttons and Ctrl+Z / Ctrl+Shift+Z / Ctrl
   expect(await project(page)).toEqual(before);
 });
 
+test('an undo and a redo of a scenario change in quick succession end with the redone scenario loaded', async ({ page }) => {
+  await openApp(page);
+  await pickScenario(page, 'suitcase');
+  await pickScenario(page, 'crawl');
+  const poseShown = () => page.evaluate(() => (window as any).poise.shown);
+  // The redo comes while the undo's scenario is still on its way into the worker (the next task,
+  // as two key presses close together can).
+  const quickly = (steps: ('undo' | 'redo')[]) => page.evaluate(async (steps) => {
+    const s = (window as any).poise.store;
+    for (const step of steps) {
+      s[step]();
+      await new Promise((r) => setTimeout(r, 0));
+    }
+  }, steps);
+  await quickly(['undo', 'redo']);
+  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('crawl');
+  await expect.poll(() => page.evaluate(() => (window as any).poise.loadedScenario), { timeout: 30_000 }).toBe('crawl');
+  // and back, as fast: undo, redo, undo
+  await quickly(['undo', 'redo', 'undo']);
+  await expect(page.getByRole('combobox', { name: 'Scenario' })).toHaveValue('suitcase');
+  await expect.poll(() => page.evaluate(() => (window as any).poise.loadedScenario), { timeout: 30_000 }).toBe('suitcase');
+  await expect.poll(poseShown).toBe('pose');
+});
+
 test('save a project, open it again, reload and find it autosaved', async ({ page }, testInfo) => {
   await openApp(page);
   await pickScenario(page, 'suitcase');

@@ -351,9 +351,17 @@ function attachSkin(p: Project, i: LoadedScenario) {
   );
 }
 
-/** Loads the project's scenario into the worker unless it is loaded or loading; draws its scene when it arrives. */
+/**
+ * Loads the project's scenario into the worker unless it is loaded or loading; draws its scene when
+ * it arrives. While another scenario is on its way in (it will replace the one loaded), this one
+ * loads after it.
+ */
 function ensureSession(p: Project): Promise<LoadedScenario> {
   const { key: name, url, custom } = sessionSource(p, scenarioUrl);
+  if (loading && loading.name !== name) {
+    const after = () => ensureSession(p);
+    return loading.promise.then(after, after);
+  }
   if (loaded?.name === name) return Promise.resolve(loaded.info);
   if (loading?.name === name) return loading.promise;
   const promise = planner.load(name, url, custom).then((i) => {
@@ -381,7 +389,8 @@ function ensureSession(p: Project): Promise<LoadedScenario> {
 async function syncSession(adopt: boolean): Promise<void> {
   const name = sessionKey(store.project);
   const i = await ensureSession(store.project);
-  if (sessionKey(store.project) !== name) return; // changed meanwhile; that change syncs itself
+  // Changed meanwhile (an undo, then a redo while the undo's scenario loaded): sync that one.
+  if (sessionKey(store.project) !== name) return syncSession(false);
   if (adopt && store.project.keyPoses.every((k) => k.q.length === 0)) {
     // A new project (or one of an earlier version): its key poses are rest-pose placeholders.
     const next = { ...store.project, keyPoses: toProjectPoses(i.keyPoses) };
@@ -424,8 +433,8 @@ function syncFailed(e: unknown) {
 
 /** Any project change: a different scenario reloads the session; a key-pose edit redraws the pose shown. */
 store.subscribe((_, change) => {
-  if (sessionKey(store.project) !== loaded?.name) {
-    if (loading?.name === sessionKey(store.project)) return;
+  // The scenario the worker has, or will have once the one on its way is in.
+  if (sessionKey(store.project) !== (loading?.name ?? loaded?.name)) {
     shown = viewKept() ? 'none' : shown;
     syncSession(change.kind !== 'undo' && change.kind !== 'redo').catch(syncFailed);
   } else if (change.kind === 'select' && viewKept()) {
