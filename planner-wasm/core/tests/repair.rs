@@ -406,3 +406,25 @@ fn truck_contacts_are_detected_on_the_ground_and_the_bed() {
     );
     assert_warned(s);
 }
+
+/// A pose is no deeper in the scene after repair than it was given (beyond the push-out's 2 mm
+/// margin, and a millimetre for the solver): a whole-body move onto the contacts that swings
+/// another part into the scene is solved again (stage 4 of the repair; without it climb's pose
+/// 11 fails here, its right upper arm 4.6 mm inside a hold). Two poses stay deeper, their
+/// contacts out of reach otherwise: climb's pose 21, whose right sole on its hold (stated 4.8
+/// cm off it) takes the right thigh 5.3 cm into the wall (the climb scenario's feet, a line
+/// across the sole, stay out), and truck's pose 5, whose one contact, the left foot detected
+/// 6.8 cm from its surface, takes the hips and thighs 11–13 cm into the truck.
+#[test]
+fn repair_leaves_no_pose_deeper_in_the_scene_than_it_was_given() {
+    let deeper = |s: &Scenario| -> Vec<usize> {
+        s.reports
+            .iter()
+            .filter(|r| r.penetration_after_m > r.penetration_before_m.max(0.002) + 1e-3)
+            .map(|r| r.pose)
+            .collect()
+    };
+    assert_eq!(deeper(climb()), vec![21]);
+    assert_eq!(deeper(dodge()), Vec::<usize>::new());
+    assert_eq!(deeper(truck()), vec![5]);
+}

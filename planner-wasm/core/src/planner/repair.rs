@@ -31,7 +31,10 @@
 //!    bounds are the model limits widened to include the input value (see `IkProblem::new`).
 //!    A patch of three or more points that holds the wrist end of its forearm inside the scene
 //!    then slides along its surface until that end clears it (`contact_clearance`), and the IK
-//!    runs again from there.
+//!    runs again from there. A pose left deeper in the scene than it was given is solved again
+//!    with only the contact limbs' own chains moving, and with contacts and push-out in one
+//!    solve; the least penetrating of those that meets the contacts is kept when it takes at
+//!    least half of the excess depth away.
 //! 5. **Report.** Per pose: the unwrap shifts, per limb what was stated, detected, dropped, how far
 //!    the patch was from its target before and after, how far it slid for clearance, the worst
 //!    non-contact penetration before and after, the largest joint change, and warnings (a contact
@@ -537,6 +540,107 @@ fn contact_stages<'a>(
     Ok((q, iterations, contact_err))
 }
 
+/// A configuration stage 4 of a pose's IK found (`deeper_than_given`): its deepest
+/// non-contact penetration (m), its largest contact-point error (m) and the warnings of the
+/// stages that made it.
+struct Candidate {
+    q: Vec<f64>,
+    penetration: f64,
+    contact_error: f64,
+    warnings: Vec<String>,
+}
+
+/// The least penetrating of `candidates` whose contact points are within `contact_error` (m) of
+/// their targets, if it takes at least half of the depth `depth` has beyond `base` (the
+/// input's, or the push-out's margin) away: a joint change is not worth a few millimetres.
+fn shallowest(
+    candidates: Vec<Candidate>,
+    base: f64,
+    depth: f64,
+    contact_error: f64,
+) -> Option<Candidate> {
+    candidates
+        .into_iter()
+        .filter(|c| c.contact_error <= contact_error)
+        .min_by(|a, b| a.penetration.total_cmp(&b.penetration))
+        .filter(|c| c.penetration - base <= 0.5 * (depth - base))
+}
+
+/// Stage 4 of a pose's IK (see `repair_with`), from the unwrapped input `from`: (a) stages 1 and
+/// 2 with only the own chains of the limbs in `targets` free, the rest of the body where it was
+/// given; (b) the whole body, contacts and push-out in one solve, from `from` and from (a)'s
+/// solution (out of the scene, its contacts perhaps short). Returns the candidates and the IK
+/// iterations they took.
+#[allow(clippy::too_many_arguments)]
+fn deeper_than_given<'a>(
+    pose: usize,
+    problem: &mut IkProblem<'a>,
+    scene: &'a Scene,
+    from: &[f64],
+    targets: &[ContactTarget],
+    skip: &[bool],
+    settings: &RepairSettings,
+    ik: &IkSettings,
+) -> Result<(Vec<Candidate>, usize)> {
+    let model = problem.model;
+    let mut data = Data::new(model);
+    let mut query = CapsuleSceneQuery::new();
+    let mut depth = |q: &[f64]| {
+        forward_kinematics(model, &mut data, q);
+        penetration(model, &data, scene, skip, &mut query)
+    };
+    problem.points = targets
+        .iter()
+        .flat_map(|t| patch_goals(model, t.effector, &t.points, settings.contact_weight))
+        .collect();
+    let all_free = std::mem::replace(&mut problem.free, vec![false; model.nv()]);
+    for t in targets {
+        for k in model.own_chain(t.effector) {
+            problem.free[k] = true;
+        }
+    }
+    let mut warnings = vec![];
+    let limbs = contact_stages(
+        pose,
+        problem,
+        scene,
+        from,
+        skip,
+        settings,
+        ik,
+        &mut warnings,
+    );
+    problem.free = all_free;
+    let (q, mut iterations, contact_error) = limbs?;
+    let mut candidates = vec![Candidate {
+        penetration: depth(&q),
+        q,
+        contact_error,
+        warnings,
+    }];
+    if settings.push_out {
+        problem.penetration = Some(PenetrationGoal {
+            scene,
+            skip: skip.to_vec(),
+            margin: settings.penetration_margin,
+            weight: settings.penetration_weight,
+        });
+        let starts = [from.to_vec(), candidates[0].q.clone()];
+        for start in &starts {
+            let res = solve_ik(problem, start, ik)?;
+            iterations += res.iterations;
+            candidates.push(Candidate {
+                penetration: depth(&res.q),
+                q: res.q,
+                contact_error: res.max_point_error,
+                warnings: vec![],
+            });
+        }
+        problem.penetration = None;
+    }
+    Ok((candidates, iterations))
+}
+
 /// Repairs the key poses (see the module documentation). Returns one `RepairedPose` and one
 /// `PoseRepair` per input pose, in order.
 pub fn repair(
@@ -835,7 +939,36 @@ pub fn repair_with(
             }
         }
         forward_kinematics(model, &mut data, &q_rep);
-        let pen_after = penetration(model, &data, scene, &skip, &mut query);
+        let mut pen_after = penetration(model, &data, scene, &skip, &mut query);
+        // Stage 4: a repair that left the pose deeper in the scene than it came (a whole-body
+        // move onto the contacts that swung another part into the scene, where push-out found
+        // no way back: the climb scenario's pose 11, free of the scene as given, ended with a
+        // body part 94.5 mm inside it; truck's pose 4 75.8 mm, 70.5 as given) solves again
+        // (`deeper_than_given`); the least penetrating solution that meets the contacts as
+        // well as before is kept if it takes at least half of the excess depth away (both of
+        // those: 0 mm).
+        let base = pen_before.max(settings.penetration_margin);
+        if pen_after > base {
+            let (candidates, n) = deeper_than_given(
+                pi,
+                &mut problem,
+                scene,
+                &q,
+                &targets,
+                &skip,
+                settings,
+                &ik_settings,
+            )
+            .map_err(ik_err)?;
+            iterations += n;
+            let met = settings.contact_tolerance.max(contact_err);
+            if let Some(c) = shallowest(candidates, base, pen_after, met) {
+                q_rep = c.q;
+                pen_after = c.penetration;
+                warnings = c.warnings;
+                forward_kinematics(model, &mut data, &q_rep);
+            }
+        }
 
         // 5. Report.
         let mut contacts = Vec::new();
