@@ -618,26 +618,24 @@ fn deeper_than_given<'a>(
         contact_error,
         warnings,
     }];
-    if settings.push_out {
-        problem.penetration = Some(PenetrationGoal {
-            scene,
-            skip: skip.to_vec(),
-            margin: settings.penetration_margin,
-            weight: settings.penetration_weight,
+    problem.penetration = Some(PenetrationGoal {
+        scene,
+        skip: skip.to_vec(),
+        margin: settings.penetration_margin,
+        weight: settings.penetration_weight,
+    });
+    let starts = [from.to_vec(), candidates[0].q.clone()];
+    for start in &starts {
+        let res = solve_ik(problem, start, ik)?;
+        iterations += res.iterations;
+        candidates.push(Candidate {
+            penetration: depth(&res.q),
+            q: res.q,
+            contact_error: res.max_point_error,
+            warnings: vec![],
         });
-        let starts = [from.to_vec(), candidates[0].q.clone()];
-        for start in &starts {
-            let res = solve_ik(problem, start, ik)?;
-            iterations += res.iterations;
-            candidates.push(Candidate {
-                penetration: depth(&res.q),
-                q: res.q,
-                contact_error: res.max_point_error,
-                warnings: vec![],
-            });
-        }
-        problem.penetration = None;
     }
+    problem.penetration = None;
     Ok((candidates, iterations))
 }
 
@@ -940,15 +938,15 @@ pub fn repair_with(
         }
         forward_kinematics(model, &mut data, &q_rep);
         let mut pen_after = penetration(model, &data, scene, &skip, &mut query);
-        // Stage 4: a repair that left the pose deeper in the scene than it came (a whole-body
-        // move onto the contacts that swung another part into the scene, where push-out found
-        // no way back: the climb scenario's pose 11, free of the scene as given, ended with a
-        // body part 94.5 mm inside it; truck's pose 4 75.8 mm, 70.5 as given) solves again
-        // (`deeper_than_given`); the least penetrating solution that meets the contacts as
-        // well as before is kept if it takes at least half of the excess depth away (both of
-        // those: 0 mm).
+        // Stage 4 (with push-out on): a repair that left the pose deeper in the scene than it
+        // came (a whole-body move onto the contacts that swung another part into the scene,
+        // where push-out found no way back: the climb scenario's pose 11, free of the scene as
+        // given, ended with a body part 94.5 mm inside it; truck's pose 4 75.8 mm, 70.5 as
+        // given) solves again (`deeper_than_given`); the least penetrating solution that meets
+        // the contacts as well as before is kept if it takes at least half of the excess depth
+        // away (both of those: 0 mm).
         let base = pen_before.max(settings.penetration_margin);
-        if pen_after > base {
+        if settings.push_out && pen_after > base {
             let (candidates, n) = deeper_than_given(
                 pi,
                 &mut problem,
