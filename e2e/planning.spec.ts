@@ -209,6 +209,41 @@ test('switching the scenario to climb loads its scene and key poses; undo goes b
   await expect.poll(() => poise(page).get<number>('sceneTriangles')).toBe(0);
 });
 
+test('a key pose picked out of view is brought into view, from the same direction and distance; one in view moves nothing', async ({ page }) => {
+  await openApp(page);
+  await page.getByRole('combobox', { name: 'Scenario' }).selectOption('climb');
+  await expect.poll(() => poise(page).get('loadedScenario'), { timeout: 30_000 }).toBe('climb');
+  await expect.poll(() => poise(page).get('shown')).toBe('pose');
+  const view = (await page.locator('#viewport').boundingBox())!;
+  const inView = (b: { x: number; y: number; width: number; height: number }) =>
+    b.x >= view.x - 1 && b.y >= view.y - 1 && b.x + b.width <= view.x + view.width + 1 && b.y + b.height <= view.y + view.height + 1;
+  const pick = async (n: number) => {
+    await page.getByRole('button', { name: `Key pose ${n}`, exact: true }).click();
+    await expect.poll(() => poise(page).get('poseEditor.shownPose.index')).toBe(n - 1);
+    await settle(page);
+    return page.evaluate(() => (window as any).poise.characterScreenBox());
+  };
+  // The camera: its position, and its offset from the orbit target (three.js frame).
+  const camera = () => page.evaluate(() => {
+    const v = (window as any).poise.viewport;
+    const [p, t] = [v.camera.position, v.controls.target];
+    return { p: [p.x, p.y, p.z], d: [p.x - t.x, p.y - t.y, p.z - t.z] };
+  });
+  const first = await pick(2);
+  expect(inView(first), `key pose 2 at ${JSON.stringify(first)}, the view ${JSON.stringify(view)}`).toBe(true);
+  const before = await camera();
+  const again = await pick(1); // low on the wall too: the camera stays
+  expect(inView(again)).toBe(true);
+  const still = await camera(); // (orbit damping recomputes the camera: equal to rounding)
+  still.p.forEach((c, i) => expect(c).toBeCloseTo(before.p[i], 6));
+  // Key pose 12 is high on the wall: from that view its head and arms are above it.
+  const high = await pick(12);
+  expect(inView(high), `key pose 12 at ${JSON.stringify(high)}, the view ${JSON.stringify(view)}`).toBe(true);
+  const after = await camera();
+  expect(Math.hypot(...after.p.map((c, i) => c - before.p[i])), 'the camera moved (m)').toBeGreaterThan(0.1);
+  after.d.forEach((c, i) => expect(c).toBeCloseTo(before.d[i], 6));
+});
+
 test('a scenario with view_from (push) opens looking from its side; walk goes back to the default view', async ({ page }) => {
   await openApp(page);
   const dir = () => page.evaluate(() => (window as any).poise.viewport.viewDirection as number[]);

@@ -417,9 +417,12 @@ async function showSelectedPose() {
     return;
   }
   if (token !== poseToken || viewKept() || loaded?.name !== name) return;
-  // Another pose of the same character (an edit, another key pose): no camera move.
-  if (shown === 'pose') player.replaceMotion(motion, loaded.info.character);
-  else player.load(motion, loaded.info.character);
+  // Another pose of the same character (an edit, another key pose): no camera move, unless the
+  // pose is not wholly in view (a key pose high on climb's wall): the view then centres on it.
+  if (shown === 'pose') {
+    player.replaceMotion(motion, loaded.info.character);
+    player.keepInView();
+  } else player.load(motion, loaded.info.character);
   metrics.setReport(null);
   shown = 'pose';
   poseEditor.setShown({ index, pose: ks[index], motion, character: loaded.info.character });

@@ -312,6 +312,26 @@ export class Player {
     this.viewport.frameSphere(centre.x, centre.y, centre.z, Math.max(0.5, radius)); // the whole box, head to feet
   }
 
+  /**
+   * Moves the view, looking from the same direction, so that the character in the shown frame is
+   * wholly in it when it is not: centred on it at the same distance, or farther back if it does
+   * not fit there.
+   */
+  keepInView() {
+    const m = this.motion_, c = this.character_;
+    const shown = this.characterScreenBox();
+    if (!m || !c || !shown || this.viewport.showsWhole(shown)) return;
+    const f = Math.max(0, Math.min(this.shownFrame, m.frames - 1));
+    const box = this.capsuleBox(m, c, [f], new THREE.Box3());
+    if (box.isEmpty()) return;
+    const centre = box.getCenter(new THREE.Vector3());
+    this.viewport.centreOn(centre.x, centre.y, centre.z);
+    const again = this.characterScreenBox();
+    if (again && !this.viewport.showsWhole(again)) {
+      this.viewport.frameSphere(centre.x, centre.y, centre.z, Math.max(0.5, 0.6 * box.getSize(new THREE.Vector3()).length()));
+    }
+  }
+
   /** `box` grown over the character's capsules in `frames` (planner coordinates). */
   private capsuleBox(m: Motion, c: CharacterInfo, frames: number[], box: THREE.Box3): THREE.Box3 {
     const q = new THREE.Quaternion(), p = new THREE.Vector3(), v = new THREE.Vector3();

@@ -219,6 +219,24 @@ export class Viewport {
     this.requestRender();
   }
 
+  /**
+   * Moves the orbit target and the camera together so that the target is at (x, y, z) (planner
+   * coordinates, m): the view looks at that point from the same direction and distance.
+   */
+  centreOn(x: number, y: number, z: number) {
+    const d = plannerToThree(x, y, z).sub(this.controls.target);
+    this.controls.target.add(d);
+    this.camera.position.add(d);
+    this.controls.update();
+    this.requestRender();
+  }
+
+  /** Whether a screen box (`characterScreenBox`) lies wholly inside the view. */
+  showsWhole(box: { x: number; y: number; width: number; height: number }): boolean {
+    const r = this.renderer.domElement.getBoundingClientRect();
+    return box.x >= r.left && box.y >= r.top && box.x + box.width <= r.right && box.y + box.height <= r.bottom;
+  }
+
   /** Moves the orbit target and the camera together by (dx, dy, dz) (planner coordinates, m). */
   translateView(dx: number, dy: number, dz: number) {
     const d = plannerToThree(dx, dy, dz);
