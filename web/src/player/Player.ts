@@ -298,10 +298,7 @@ export class Player {
     const m = this.motion_, c = this.character_;
     if (!m || !c) return;
     if (this.follow_) {
-      const f = Math.max(0, Math.min(this.shownFrame, m.frames - 1));
-      const box = this.capsuleBox(m, c, [f], new THREE.Box3());
-      const centre = box.getCenter(new THREE.Vector3());
-      this.viewport.frameSphere(centre.x, centre.y, centre.z, Math.max(0.5, 0.6 * box.getSize(new THREE.Vector3()).length()));
+      this.frameShown(this.shownBox(m, c));
       return;
     }
     const frames: number[] = [];
@@ -321,15 +318,24 @@ export class Player {
     const m = this.motion_, c = this.character_;
     const shown = this.characterScreenBox();
     if (!m || !c || !shown || this.viewport.showsWhole(shown)) return;
-    const f = Math.max(0, Math.min(this.shownFrame, m.frames - 1));
-    const box = this.capsuleBox(m, c, [f], new THREE.Box3());
+    const box = this.shownBox(m, c);
     if (box.isEmpty()) return;
     const centre = box.getCenter(new THREE.Vector3());
     this.viewport.centreOn(centre.x, centre.y, centre.z);
     const again = this.characterScreenBox();
-    if (again && !this.viewport.showsWhole(again)) {
-      this.viewport.frameSphere(centre.x, centre.y, centre.z, Math.max(0.5, 0.6 * box.getSize(new THREE.Vector3()).length()));
-    }
+    if (again && !this.viewport.showsWhole(again)) this.frameShown(box);
+  }
+
+  /** The box of the character's capsules in the shown frame (the first before one is shown). */
+  private shownBox(m: Motion, c: CharacterInfo): THREE.Box3 {
+    const f = Math.max(0, Math.min(this.shownFrame, m.frames - 1));
+    return this.capsuleBox(m, c, [f], new THREE.Box3());
+  }
+
+  /** Aims the camera at `box` (one frame's character) so that it fills the view with a margin. */
+  private frameShown(box: THREE.Box3) {
+    const centre = box.getCenter(new THREE.Vector3());
+    this.viewport.frameSphere(centre.x, centre.y, centre.z, Math.max(0.5, 0.6 * box.getSize(new THREE.Vector3()).length()));
   }
 
   /** `box` grown over the character's capsules in `frames` (planner coordinates). */

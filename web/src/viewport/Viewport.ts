@@ -224,11 +224,7 @@ export class Viewport {
    * coordinates, m): the view looks at that point from the same direction and distance.
    */
   centreOn(x: number, y: number, z: number) {
-    const d = plannerToThree(x, y, z).sub(this.controls.target);
-    this.controls.target.add(d);
-    this.camera.position.add(d);
-    this.controls.update();
-    this.requestRender();
+    this.shift(plannerToThree(x, y, z).sub(this.controls.target));
   }
 
   /** Whether a screen box (`characterScreenBox`) lies wholly inside the view. */
@@ -239,7 +235,11 @@ export class Viewport {
 
   /** Moves the orbit target and the camera together by (dx, dy, dz) (planner coordinates, m). */
   translateView(dx: number, dy: number, dz: number) {
-    const d = plannerToThree(dx, dy, dz);
+    this.shift(plannerToThree(dx, dy, dz));
+  }
+
+  /** Moves the orbit target and the camera together by `d` (three.js frame, m). */
+  private shift(d: THREE.Vector3) {
     this.controls.target.add(d);
     this.camera.position.add(d);
     this.controls.update();
