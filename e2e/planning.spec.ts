@@ -111,8 +111,12 @@ test('Plan walk runs to the end: 64 frames, three snapshots, metrics, progress p
   // the card ends on phase 3's own last iterate, not on the last (rate-limited) progress message
   await expect(card.locator('#progress-costs')).toContainText(`Phase 3 · balance, ${plan.report.phase3!.iterations} iterations (`);
   for (const name of ['Repair key poses', 'Phase 1 · interpolate', 'Phase 2 · collision-free', 'Phase 3 · balance', 'Metrics']) {
-    await expect(page.getByRole('progressbar', { name })).toHaveAttribute('aria-valuenow', '100');
+    await expect(card.locator(`[role="progressbar"][aria-label="${name}"]`)).toHaveAttribute('aria-valuenow', '100');
   }
+  // finished, the card drops its full bars and keeps the summary: it covers less of the view
+  await expect(card.locator('#progress-phases')).toBeHidden();
+  await expect(card.locator('#progress-costs')).toBeVisible();
+  expect((await card.boundingBox())!.height).toBeLessThan(110);
   await page.screenshot({ path: testInfo.outputPath('walk-planned.png') });
 
   // scrubbing changes the drawn frame; overlays draw
@@ -340,6 +344,8 @@ for (const isolated of [true, false]) {
       console.log(`cancel (threads): the planner returned ${r.report.cancel_to_return_ms} ms after the worker's cancel`);
       testInfo.annotations.push({ type: 'timing', description: `the planner stopped in ${r.report.cancel_to_return_ms} ms` });
       await expect(page.getByRole('region', { name: /^Cancelled/ })).toBeVisible();
+      // a cancelled plan's card keeps its bars: they show where it stopped
+      await expect(page.getByRole('progressbar', { name: 'Phase 3 · balance' })).toBeVisible();
       expect(await poise(page).get('player.ghosts')).toEqual(['initial', 'collision-free']);
     }
     await page.screenshot({ path: testInfo.outputPath(`climb-cancelled-${isolated ? 'mt' : 'st'}.png`) });

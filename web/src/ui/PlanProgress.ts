@@ -2,7 +2,9 @@
  * The planning progress card (over the 3D view): one progress bar per planner phase (repair,
  * phases 1–3, metrics), each `role="progressbar"` with `aria-valuenow` (0–100) and a label, the
  * latest cost terms (once done, phase 3's last, with its iterations and why it stopped), the
- * elapsed time, and the planner's notes (diagnostics).
+ * elapsed time, and the planner's notes (diagnostics). Once a plan has finished, its bars (all
+ * full) are hidden and the card keeps its summary and notes, so it covers less of the view; a
+ * cancelled or failed plan keeps them, to show where it stopped.
  */
 import { PHASES, type Phase, type PlanReport, type PlanResult, type Progress } from '../planner/protocol';
 import { byId, el } from './el';
