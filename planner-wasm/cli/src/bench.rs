@@ -32,7 +32,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
     /// Thread counts to run with (repeat the option; default 1 and 2).
-    #[arg(long = "threads", value_name = "N")]
+    #[arg(long = "threads", value_name = "N", value_parser = planning::thread_count)]
     threads: Vec<usize>,
     /// Scenarios to run (repeat; default every scenario of the folder).
     #[arg(long = "scenario", value_name = "NAME")]

@@ -27,7 +27,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
     /// Threads of every plan.
-    #[arg(long, value_name = "N", default_value_t = 2)]
+    #[arg(long, value_name = "N", default_value_t = 2, value_parser = planning::thread_count)]
     threads: usize,
     /// Scenarios to run (repeat; default every scenario of the folder).
     #[arg(long = "scenario", value_name = "NAME")]
@@ -128,7 +128,7 @@ pub fn run(args: &Args) -> CmdResult {
     let dir = args.dir.clone().unwrap_or_else(planning::default_dir);
     let names = planning::scenario_names(&dir, &args.scenarios)?;
     let opts = RunOptions {
-        threads: args.threads.max(1),
+        threads: args.threads,
         solver: Solver::Fast,
         seed: args.seed,
         time_budget_s: None,

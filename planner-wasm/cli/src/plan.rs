@@ -43,7 +43,7 @@ pub struct Args {
     #[arg(long)]
     force: bool,
     /// Threads of the rayon pool.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = 2, value_parser = planning::thread_count)]
     threads: usize,
     /// Optimiser scheme of phase 3: Poise's analytic gradients or the paper's numerical ones.
     #[arg(long, value_enum, default_value_t = SolverArg::Fast)]

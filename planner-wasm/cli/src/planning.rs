@@ -108,6 +108,19 @@ pub fn load(path: &Path, fps: Option<f64>) -> Result<LoadedScenario, String> {
     load_scenario(&spec, &read).map_err(|e| e.to_string())
 }
 
+/// The most threads a pool may be asked for (a typo such as 2000 is refused, not spawned).
+pub const MAX_THREADS: usize = 256;
+
+/// Parses a `--threads` value: a whole number from 1 to `MAX_THREADS`.
+pub fn thread_count(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n) if (1..=MAX_THREADS).contains(&n) => Ok(n),
+        _ => Err(format!(
+            "must be a whole number from 1 to {MAX_THREADS}, got {s:?}"
+        )),
+    }
+}
+
 /// How to run a plan.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
@@ -163,7 +176,7 @@ pub fn run_warm(
         }
         params.time_budget_s = b;
     }
-    let threads = opts.threads.max(1);
+    let threads = opts.threads;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

@@ -521,6 +521,10 @@ fn bad_inputs_fail_naming_the_file_and_field() {
     spec["framez"] = 3.into();
     std::fs::write(&field, spec.to_string()).unwrap();
     fails_naming(&["plan", field.to_str().unwrap(), "--out", out], "framez");
+    // A thread count of none, or of thousands, is refused by name (not run on one thread).
+    for n in ["0", "999", "two"] {
+        fails_naming(&["plan", "walk", "--out", out, "--threads", n], "--threads");
+    }
     assert!(!Path::new(out).join("result.json").exists());
 }
 
