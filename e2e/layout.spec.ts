@@ -23,7 +23,7 @@ test('every panel and control is there by role and name, with a tooltip, and not
     page.getByRole('button', { name: 'left foot contact in key pose 1' }),
     page.getByRole('button', { name: 'right hand contact in key pose 1' }),
     page.getByRole('spinbutton', { name: 'Duration after key pose 1 (s)' }),
-    ...['Contact points', 'Contact forces', 'Centre of mass', 'Support polygon', 'Friction cones', 'Balance residual',
+    ...['Contact points', 'Contact forces', 'Centre of mass', 'Centre-of-mass path', 'Support polygon', 'Friction cones', 'Balance residual',
       'Penetrations', 'Ghosts of phases', 'Gravity'].map((n) => page.getByRole('checkbox', { name: n })),
     page.getByRole('button', { name: 'Play' }),
     page.getByRole('button', { name: 'Previous frame' }),

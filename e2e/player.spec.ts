@@ -35,12 +35,12 @@ test('overlays add pixels when toggled on', async ({ page }, testInfo) => {
   await openApp(page);
   await loadMotion(page, true);
   const p = poise(page);
-  const all = ['contacts', 'forces', 'cones', 'com', 'support', 'gravity', 'residual', 'penetration', 'ghosts'];
+  const all = ['contacts', 'forces', 'cones', 'com', 'path', 'support', 'gravity', 'residual', 'penetration', 'ghosts'];
   for (const id of all) await p.setOverlay(id, false);
   await page.evaluate(() => (window as any).poise.player.clock.seekFrame(10));
   const view = (await page.locator('#viewport').boundingBox())!;
   const bare = await viewShot(page);
-  for (const id of ['contacts', 'forces', 'cones', 'com', 'support', 'gravity', 'residual', 'ghosts']) {
+  for (const id of ['contacts', 'forces', 'cones', 'com', 'path', 'support', 'gravity', 'residual', 'ghosts']) {
     await p.setOverlay(id, true);
     const shown = await viewShot(page);
     expect(changedPixels(bare, shown, view, 20).changed, `overlay ${id} draws something`).toBeGreaterThan(150);
@@ -53,6 +53,20 @@ test('overlays add pixels when toggled on', async ({ page }, testInfo) => {
   await page.getByRole('checkbox', { name: 'Centre of mass' }).uncheck();
   await page.getByRole('checkbox', { name: 'Centre of mass' }).check();
   expect(changedPixels(bare, await viewShot(page), view, 20).changed).toBeGreaterThan(150);
+  await p.setOverlay('com', false);
+
+  // the centre-of-mass path: full colour up to the shown frame, faded after it, so it changes
+  // along the path as the frame does (nothing else drawn)
+  await page.evaluate(() => (window as any).poise.setCharacterVisible(false));
+  await p.setOverlay('path', true);
+  await page.evaluate(() => (window as any).poise.player.clock.seekFrame(5));
+  const early = await viewShot(page);
+  await page.evaluate(() => (window as any).poise.player.clock.seekFrame(55));
+  const late = await viewShot(page);
+  expect(changedPixels(early, late, view, 20).changed, 'the bright part of the path grows with the frame').toBeGreaterThan(100);
+  await p.setOverlay('path', false);
+  await page.evaluate(() => (window as any).poise.setCharacterVisible(true));
+  await page.evaluate(() => (window as any).poise.player.clock.seekFrame(10));
 
   // penetration: frames 40–49 are tinted, others are not, and only with the overlay on
   await p.setOverlay('penetration', true);

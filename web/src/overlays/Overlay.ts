@@ -8,7 +8,7 @@ import type { CharacterInfo, Motion } from '../planner/motion';
 
 /** The overlays the Overlays panel can toggle. */
 export type OverlayId =
-  | 'contacts' | 'forces' | 'cones' | 'com' | 'support' | 'gravity' | 'residual' | 'penetration' | 'ghosts';
+  | 'contacts' | 'forces' | 'cones' | 'com' | 'path' | 'support' | 'gravity' | 'residual' | 'penetration' | 'ghosts';
 
 export interface Overlay {
   readonly id: OverlayId;

@@ -9,6 +9,7 @@
 import * as THREE from 'three';
 import { BalanceResidual } from '../overlays/BalanceResidual';
 import { CentreOfMass } from '../overlays/CentreOfMass';
+import { CentreOfMassPath } from '../overlays/CentreOfMassPath';
 import { ContactForces } from '../overlays/ContactForces';
 import { ContactPoints } from '../overlays/ContactPoints';
 import { FrictionCones } from '../overlays/FrictionCones';
@@ -37,7 +38,7 @@ export const MAX_GHOSTS = 3;
 
 /** Which overlays are on when the app starts. */
 export const DEFAULT_OVERLAYS: Record<OverlayId, boolean> = {
-  contacts: true, forces: true, cones: false, com: true, support: true, gravity: false, residual: true,
+  contacts: true, forces: true, cones: false, com: true, path: false, support: true, gravity: false, residual: true,
   penetration: true, ghosts: false,
 };
 
@@ -63,7 +64,7 @@ export class Player {
   constructor(private readonly viewport: Viewport) {
     this.overlays = [
       new SupportPolygon(), new ContactPoints(), new ContactForces(), new FrictionCones(), new CentreOfMass(),
-      new GravityWrench(), new BalanceResidual(), this.penetration,
+      new CentreOfMassPath(), new GravityWrench(), new BalanceResidual(), this.penetration,
     ];
     for (const o of this.overlays) {
       o.setVisible(this.visible[o.id]);

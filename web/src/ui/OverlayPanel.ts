@@ -12,6 +12,7 @@ export const OVERLAY_LABELS: { id: OverlayId; label: string; title: string }[] =
   { id: 'contacts', label: 'Contact points', title: 'Contact points: amber when active, grey when free' },
   { id: 'forces', label: 'Contact forces', title: 'Force arrows, 1 m per body weight; green → red as the force nears the friction cone’s edge' },
   { id: 'com', label: 'Centre of mass', title: 'Centre of mass and its vertical projection on the ground' },
+  { id: 'path', label: 'Centre-of-mass path', title: 'Where the centre of mass goes over the whole motion: full colour up to the shown frame, faded after it' },
   { id: 'support', label: 'Support polygon', title: 'Convex hull of the active contacts on the ground; green when the centre of mass projects inside' },
   { id: 'cones', label: 'Friction cones', title: 'Cones of half-angle atan μ at active contacts' },
   { id: 'gravity', label: 'Gravity', title: 'Body weight m·g at the centre of mass, 1 m per body weight' },
