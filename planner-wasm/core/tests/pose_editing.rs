@@ -175,10 +175,25 @@ fn dragging_a_free_hand_reaches_the_target_with_the_feet_held() {
     for (a, b) in feet(&r.q).iter().zip(feet(&q)) {
         assert!((*a - b).length() < 1e-3);
     }
-    // Out of reach: the closest pose, reported as not reached, never a panic.
-    let far = hand + DVec3::new(3.0, 0.0, 0.0);
-    let r = drag_end_effector(&sc.model, &sc.scene, &q, Limb::RightHand, far, &active, &s).unwrap();
-    assert!(!r.reached && r.max_point_error_m > 0.5, "{r:?}");
+    // Out of reach: reported as not reached, never a panic; the feet stay on the floor where
+    // they were (they come first) and the hand goes as far towards the target as they allow.
+    for far in [
+        hand + DVec3::new(3.0, 0.0, 0.0),
+        hand + DVec3::new(3.0, 0.0, 2.0),
+    ] {
+        let r =
+            drag_end_effector(&sc.model, &sc.scene, &q, Limb::RightHand, far, &active, &s).unwrap();
+        assert!(!r.reached && r.max_point_error_m > 0.5, "{r:?}");
+        for (a, b) in [Limb::LeftFoot, Limb::RightFoot].iter().flat_map(|&l| {
+            patch(&sc.model, &r.q, l)
+                .into_iter()
+                .zip(patch(&sc.model, &q, l))
+        }) {
+            assert!((a - b).length() < 1e-3, "a held foot moved: {a} vs {b}");
+        }
+        let gained = (hand - far).length() - (r.patch_centre - far).length();
+        assert!(gained > 0.3, "the hand came {gained} m nearer {far}");
+    }
     let nan = DVec3::new(f64::NAN, 0.0, 0.0);
     assert!(
         drag_end_effector(&sc.model, &sc.scene, &q, Limb::RightHand, nan, &active, &s).is_err()
@@ -260,6 +275,21 @@ fn dragging_the_body_over_the_standing_foot_balances_it_with_the_foot_held() {
     {
         assert!((*a - b).length() < 1e-3, "the standing foot moved");
     }
+    // The hips a metre up: out of reach with the feet down; they stay down, the hips rise as
+    // far as the legs allow.
+    let both = [Limb::LeftFoot, Limb::RightFoot];
+    let up = root + DVec3::new(0.0, 0.0, 1.0);
+    let r = drag(&sc.model, &sc.scene, &q, DragHandle::Body, up, &both, &s).unwrap();
+    assert!(!r.reached, "{r:?}");
+    for (a, b) in both.iter().flat_map(|&l| {
+        patch(&sc.model, &r.q, l)
+            .into_iter()
+            .zip(patch(&sc.model, &q, l))
+    }) {
+        assert!((a - b).length() < 1e-3, "a held foot moved: {a} vs {b}");
+    }
+    let rose = r.patch_centre.z - root.z;
+    assert!(rose > 0.0 && rose < 0.3, "the hips rose {rose} m");
 }
 
 #[test]

@@ -10,7 +10,12 @@
 //! against the surface (the repair's rule, `repair::choose_surface`). Every other active contact
 //! holds its four points in place. The whole body may move (floating base included), pulled
 //! towards the starting pose by a small regularisation; other body parts are pushed out of the
-//! scene while the contacts come first (as the repair does). Units: m, rad; world frame, z up.
+//! scene while the contacts come first (as the repair does).
+//!
+//! The held contacts come before the handle: a target out of reach with them held (a hand pulled
+//! three metres away) takes the handle as far towards it as the held patches allow, and the held
+//! patches stay where they are; a least-squares compromise would drag them off their surfaces,
+//! the feet off the floor. Units: m, rad; world frame, z up.
 
 use glam::{DQuat, DVec3};
 use serde::Serialize;
@@ -19,7 +24,7 @@ use crate::algorithm::forward_kinematics;
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::{Limb, Model};
-use crate::planner::ik::{solve_ik, IkProblem, PenetrationGoal, PointGoal};
+use crate::planner::ik::{solve_ik, IkProblem, IkResult, PenetrationGoal, PointGoal};
 use crate::planner::repair::{
     choose_surface, patch_fk, patch_goals, skip_contact_capsules, RepairSettings,
 };
@@ -39,7 +44,8 @@ pub enum DragHandle {
 pub struct DragResult {
     /// The new configuration (nv).
     pub q: Vec<f64>,
-    /// Whether every goal (the dragged handle and the held contacts) is met within 1 mm.
+    /// Whether every goal (the dragged handle and the held contacts) is met within 1 mm. When
+    /// not, the held contacts came first: the handle stopped short of its target.
     pub reached: bool,
     /// Largest distance (m) of a goal point from its target.
     pub max_point_error_m: f64,
@@ -51,6 +57,45 @@ pub struct DragResult {
 
 /// Joint of the floating base that carries the pelvis: the last of the six base joints.
 const ROOT_JOINT: usize = 5;
+
+/// Weight of the handle's goals, relative to the held patches', when the handle cannot reach its
+/// target with them held: small enough that the held patches give way by micrometres at most,
+/// large enough (against the regularisation's 1e-3) that the handle still goes as far as it can.
+const REACH_WEIGHT_RATIO: f64 = 1e-3;
+
+/// How far (m) a solution leaves its goals: the held patches' worst point and the handle's.
+#[derive(Clone, Copy, Debug)]
+struct Errors {
+    held: f64,
+    handle: f64,
+}
+
+impl Errors {
+    /// Of `q`: `goals[..held]` are the held patches', the rest the handle's.
+    fn of(model: &Model, data: &mut Data, q: &[f64], goals: &[PointGoal], held: usize) -> Self {
+        forward_kinematics(model, data, q);
+        let worst = |gs: &[PointGoal]| {
+            gs.iter()
+                .map(|g| (data.omi[g.joint].transform_point3(g.local) - g.target).length())
+                .fold(0.0, f64::max)
+        };
+        Errors {
+            held: worst(&goals[..held]),
+            handle: worst(&goals[held..]),
+        }
+    }
+
+    /// Whether `self` beats `other`: the held patches within `tolerance` first, then the handle
+    /// nearer its target; when neither holds them, the one that leaves them less.
+    fn beats(&self, other: &Errors, tolerance: f64) -> bool {
+        match (self.held <= tolerance, other.held <= tolerance) {
+            (true, false) => true,
+            (false, true) => false,
+            (true, true) => self.handle < other.handle,
+            (false, false) => self.held < other.held,
+        }
+    }
+}
 
 /// Where `handle` is in configuration `q` (nv; m, world): the centre of the limb's contact
 /// patch, or the root's origin for the body; `None` for a limb without a patch, a character
@@ -160,6 +205,7 @@ pub fn drag_holding(
         goals.extend(patch_goals(model, e, &fk.points, settings.contact_weight));
         skip_contact_capsules(model, e, &mut skip);
     }
+    let held = goals.len();
     forward_kinematics(model, &mut data, q);
     let mut surface = None;
     // The joints tried first: the dragged limb's own chain; for the body, everything.
@@ -195,22 +241,40 @@ pub fn drag_holding(
         }),
     }
 
+    let tol = settings.contact_tolerance;
     let mut problem = IkProblem::new(model, q);
     problem.regularization = settings.regularization;
     problem.points = goals;
     problem.free = first;
-    let mut res = solve_ik(&problem, q, &settings.ik)?;
+    let mut solve = |problem: &IkProblem, from: &[f64]| -> Result<(IkResult, Errors)> {
+        let r = solve_ik(problem, from, &settings.ik)?;
+        let e = Errors::of(model, &mut data, &r.q, &problem.points, held);
+        Ok((r, e))
+    };
+    let reached = |e: &Errors| e.held <= tol && e.handle <= tol;
+    let (mut res, mut err) = solve(&problem, q)?;
     // Then every joint but the floating base (the body bends, it does not slide), then all.
     for base_free in [false, true] {
-        if res.max_point_error <= settings.contact_tolerance || dragged.is_none() {
+        if reached(&err) || dragged.is_none() {
             break;
         }
         problem.free = (0..model.nv())
             .map(|j| base_free || j > ROOT_JOINT)
             .collect();
-        let wider = solve_ik(&problem, q, &settings.ik)?;
-        if wider.max_point_error < res.max_point_error {
-            res = wider;
+        let (wider, e) = solve(&problem, q)?;
+        if e.beats(&err, tol) {
+            (res, err) = (wider, e);
+        }
+    }
+    // Out of reach with the held patches where they are: the handle goes as far as they allow.
+    if !reached(&err) {
+        for g in &mut problem.points[held..] {
+            g.weight *= REACH_WEIGHT_RATIO;
+        }
+        problem.free = vec![true; model.nv()];
+        let (reach, e) = solve(&problem, &res.q)?;
+        if e.beats(&err, tol) {
+            (res, err) = (reach, e);
         }
     }
     if settings.push_out {
@@ -220,9 +284,9 @@ pub fn drag_holding(
             margin: settings.penetration_margin,
             weight: settings.penetration_weight,
         });
-        let pushed = solve_ik(&problem, &res.q, &settings.ik)?;
-        if pushed.max_point_error <= res.max_point_error.max(settings.contact_tolerance) {
-            res = pushed;
+        let (pushed, e) = solve(&problem, &res.q)?;
+        if e.held <= err.held.max(tol) && e.handle <= err.handle.max(tol) {
+            (res, err) = (pushed, e);
         }
     }
     forward_kinematics(model, &mut data, &res.q);
@@ -231,8 +295,8 @@ pub fn drag_holding(
         None => data.omi[ROOT_JOINT].translation,
     };
     Ok(DragResult {
-        reached: res.max_point_error <= settings.contact_tolerance,
-        max_point_error_m: res.max_point_error,
+        reached: reached(&err),
+        max_point_error_m: err.held.max(err.handle),
         snapped_to: surface.map(|s| s.point),
         patch_centre: at,
         q: res.q,
