@@ -413,3 +413,53 @@ fn a_long_segment_beside_a_short_one_is_resolved_as_finely() {
     let fin = &out.final_.summary;
     assert!(fin.max_force_residual_pct_weight < 2.0, "{fin:?}");
 }
+
+#[test]
+fn a_step_added_to_the_walk_lifts_the_stepping_foot_clear_of_the_floor() {
+    // What a user does in the app: a third key pose, the second with its right foot dragged
+    // 0.5 m forward onto the floor. The minimum-jerk swing between them passes 94 mm through the
+    // floor; phase 2 must lift the foot there (it left the stepping limb's foot out of its scene
+    // cost, and the final plan kept it 25 mm inside the floor, with the legs 32 mm into each
+    // other).
+    use glam::DVec3;
+    use poise_core::model::Limb;
+    use poise_core::planner::pose_drag::{drag_end_effector, handle_position, DragHandle};
+    use poise_core::planner::problem::LimbContact;
+    use poise_core::planner::repair::RepairSettings;
+    let mut sc = load("walk");
+    let q = sc.poses[1].q.clone();
+    let feet = [Limb::LeftFoot, Limb::RightFoot];
+    let s = RepairSettings::default();
+    let foot = handle_position(&sc.model, &q, DragHandle::Limb(Limb::RightFoot)).unwrap();
+    let target = foot + DVec3::new(0.5, 0.0, 0.0);
+    let step =
+        drag_end_effector(&sc.model, &sc.scene, &q, Limb::RightFoot, target, &feet, &s).unwrap();
+    assert!(step.reached, "{step:?}");
+    let mut third = sc.poses[1].clone();
+    third.q = step.q;
+    third.contacts = vec![
+        LimbContact {
+            limb: Limb::LeftFoot,
+            active: Some(true),
+            stated: None,
+        },
+        LimbContact {
+            limb: Limb::RightFoot,
+            active: Some(true),
+            stated: step.snapped_to,
+        },
+    ];
+    sc.poses.push(third);
+    sc.durations.push(sc.durations[0]);
+    let out = plan(&sc, &sc.spec.params).output;
+    assert!(
+        out.initial.summary.max_penetration_m > 0.05,
+        "{:?}",
+        out.initial.summary
+    );
+    let fin = &out.final_.summary;
+    assert!(fin.max_penetration_m < 1e-3, "{fin:?}");
+    assert!(fin.max_self_penetration_m < 1e-3, "{fin:?}");
+    assert!(fin.max_force_residual_pct_weight < 2.0, "{fin:?}");
+    assert!(fin.max_contact_slip_m < 2e-3, "{fin:?}");
+}

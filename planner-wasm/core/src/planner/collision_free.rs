@@ -77,8 +77,13 @@ impl Default for CollisionFreeSettings {
 pub struct SegmentFreedom {
     /// Per joint (nv): true when the joint may move in this segment.
     pub free_joints: Vec<bool>,
-    /// Per capsule: true for capsules of limbs in contact, left out of the scene cost.
+    /// Per capsule: true for capsules of limbs in contact through the segment, left out of the
+    /// scene cost in its interior keyframe intervals.
     pub skip_scene: Vec<bool>,
+    /// ... in its first and last interval, which also leave out the capsules of limbs lifting
+    /// off or touching down at its key poses (they touch the scene there by design). In the
+    /// interior such a limb swings free: a foot stepping forward must clear the floor.
+    pub skip_scene_ends: Vec<bool>,
 }
 
 /// How one segment came out.
@@ -209,12 +214,13 @@ fn segment_samples(
 /// capsules keeps its distance, so they are constants. Left in, a torso inside the truck's
 /// wall stays the segment's deepest penetration whatever the arms do, and phase 2 runs every
 /// restart to its cap for nothing; phase 3, which moves the whole body, takes them (the metrics
-/// count them). Returns the scene skip list (in contact, or unmoved) and the pairs kept.
+/// count them). Returns the scene skip lists (in contact, or unmoved) of the interior intervals
+/// and of the first and last, and the pairs kept.
 fn movable_terms(
     model: &Model,
     seg: &SegmentFreedom,
     mut pairs: SelfCollisionPairs,
-) -> (Vec<bool>, SelfCollisionPairs) {
+) -> ([Vec<bool>; 2], SelfCollisionPairs) {
     let moved: Vec<bool> = model
         .capsules
         .iter()
@@ -223,14 +229,15 @@ fn movable_terms(
                 .any(|j| seg.free_joints[j])
         })
         .collect();
-    let skip = seg
-        .skip_scene
-        .iter()
-        .zip(&moved)
-        .map(|(&contact, &m)| contact || !m)
-        .collect();
+    let skip = |contact: &[bool]| {
+        contact
+            .iter()
+            .zip(&moved)
+            .map(|(&contact, &m)| contact || !m)
+            .collect()
+    };
     pairs.pairs.retain(|&(i, j)| moved[i] || moved[j]);
-    (skip, pairs)
+    ([skip(&seg.skip_scene), skip(&seg.skip_scene_ends)], pairs)
 }
 
 /// The self-collision pairs phase 2 works on in a segment: the problem's, less those that
@@ -281,8 +288,9 @@ struct SegmentObjective<'p, 'a> {
     vars: KeyframeVars,
     samples: Vec<(usize, HermiteWeights, f64)>,
     x0: Vec<f64>,
-    /// Per capsule: left out of the scene terms (in contact, or not moved by the free joints).
-    skip: Vec<bool>,
+    /// Per capsule: left out of the scene terms (in contact, or not moved by the free joints),
+    /// in the interior intervals and in the first and last (`SegmentFreedom`).
+    skip: [Vec<bool>; 2],
     settings: CollisionFreeSettings,
     /// The segment's key keyframes (a, b).
     span: (usize, usize),
@@ -330,7 +338,7 @@ impl SegmentObjective<'_, '_> {
             let scale = self.settings.collision_weight * inv_n;
             let r = cost_fn.evaluate(
                 &w.data,
-                &self.skip,
+                &self.skip[usize::from(self.is_end(*k))],
                 &mut w.col,
                 grad.is_some().then_some((&mut w.gq[..], scale)),
             );
@@ -367,7 +375,13 @@ impl SegmentObjective<'_, '_> {
     /// segment of two intervals has no interior: all count.
     fn judged(&self, k: usize) -> bool {
         let (a, b) = self.span;
-        b - a < 3 || (k > a && k + 1 < b)
+        b - a < 3 || !self.is_end(k)
+    }
+
+    /// Whether keyframe interval `k` is the segment's first or last.
+    fn is_end(&self, k: usize) -> bool {
+        let (a, b) = self.span;
+        k == a || k + 1 == b
     }
 }
 
@@ -688,6 +702,7 @@ mod tests {
         let segments = [SegmentFreedom {
             free_joints: (0..model.nv()).map(|j| j >= 6).collect(),
             skip_scene: vec![false; model.capsules.len()],
+            skip_scene_ends: vec![false; model.capsules.len()],
         }];
         let sample_times = arm_times();
         let problem = CollisionFreeProblem {
@@ -887,10 +902,11 @@ mod tests {
         let seg = SegmentFreedom {
             free_joints: (0..model.nv()).map(|j| j >= 6).collect(),
             skip_scene: vec![false; 3],
+            skip_scene_ends: vec![false; 3],
         };
         let pairs = SelfCollisionPairs::new(&model);
         let (skip, kept) = movable_terms(&model, &seg, pairs.clone());
-        assert_eq!(skip, vec![false, false, true]);
+        assert_eq!(skip, [vec![false, false, true], vec![false, false, true]]);
         assert_eq!(kept.pairs, pairs.pairs, "each pair has an arm capsule");
         let init = arm_segment(&model, [-1.2, 0.0], [-0.6, 0.0], 2);
         let (out, rep) = plan_arm(&model, &scene, &init, &CollisionFreeSettings::default());
@@ -901,8 +917,9 @@ mod tests {
         let seg = SegmentFreedom {
             free_joints: vec![true; model.nv()],
             skip_scene: vec![false; 3],
+            skip_scene_ends: vec![false; 3],
         };
         let (skip, _) = movable_terms(&model, &seg, pairs);
-        assert_eq!(skip, vec![false; 3]);
+        assert_eq!(skip, [vec![false; 3], vec![false; 3]]);
     }
 }

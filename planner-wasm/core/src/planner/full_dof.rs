@@ -223,7 +223,11 @@ pub struct FullDofSettings {
     /// `full_dof::stall`. Climb sets 0 (`public/scenarios/climb.json`): its worst residual can
     /// rest for 50 iterations and fall again, and with its one stuck penetration (frame 322)
     /// that read as a stall: the browser's plan stopped at iteration 123 at 18.6 % of body
-    /// weight (planned forces), and ran on to 8.0 % at 300; it now runs its 450.
+    /// weight (planned forces), and ran on to 8.0 % at 300; it now runs its 450. Iron-beam sets
+    /// 0 too: since phase 2 keeps the stepping foot off the floor (`SegmentFreedom`), its
+    /// self-penetration at the last key pose rests at 29 mm for 50 iterations before it goes,
+    /// and at 50 the plan stopped at iteration 99 with it there (at 0 it reaches its bars at
+    /// iteration 189; a window of 100 for everyone doubled the truck's time for nothing).
     pub stall_window: usize,
     pub stall_improvement: f64,
     pub gradient: Gradient,

@@ -151,7 +151,8 @@ impl ContactSchedule {
             }
             segments.push(SegmentFreedom {
                 free_joints: free,
-                skip_scene: skip_ends.clone(),
+                skip_scene: skip.clone(),
+                skip_scene_ends: skip_ends.clone(),
             });
             segment_held.push(held);
             segment_skip.push(skip);
