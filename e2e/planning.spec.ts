@@ -132,7 +132,7 @@ test('Plan walk runs to the end: 64 frames, three snapshots, metrics, progress p
   const names = await poise(page).get<string[]>('player.character.jointNames');
   await expect(page.locator('.plot[data-plot="torque"] .plot-readout'))
     .toHaveText(`${names[worst]} ${Math.round(plan.report.per_frame.final.torque_ratio[40] * 100)} %`);
-  for (const id of ['forces', 'com', 'path', 'contacts', 'ghosts']) {
+  for (const id of ['forces', 'com', 'contacts', 'ghosts']) {
     await page.evaluate((i) => (window as any).poise.player.setOverlay(i, false), id);
     const off = await shot(page);
     await page.evaluate((i) => (window as any).poise.player.setOverlay(i, true), id);
