@@ -267,6 +267,7 @@ pub fn drag_holding(
         }
     }
     // Out of reach with the held patches where they are: the handle goes as far as they allow.
+    // Its goals keep the lower weight for the push-out below, so that it too yields first.
     if !reached(&err) {
         for g in &mut problem.points[held..] {
             g.weight *= REACH_WEIGHT_RATIO;

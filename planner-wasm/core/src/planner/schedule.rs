@@ -43,14 +43,13 @@ pub const HANDOVER_DISTANCE: f64 = 0.10;
 pub struct ContactSchedule {
     /// Every contact point of every end-effector, effector-major.
     pub points: Vec<BodyPoint>,
-    /// Per segment: phase-2 freedom.
+    /// Per segment: phase-2 freedom, and the capsules skipped in the scene terms in its interior
+    /// keyframe intervals (`skip_scene`) and in its first and last (`skip_scene_ends`, which also
+    /// skip the capsules of limbs touching down or lifting off); phase 3 and the metrics use them
+    /// too, through `per_interval`.
     pub segments: Vec<SegmentFreedom>,
     /// Per segment: the held contacts.
     pub segment_held: Vec<Vec<HeldContact>>,
-    /// Per segment: capsules skipped in the scene terms in its interior intervals, and in its
-    /// first and last interval (which also skip the capsules of limbs touching down or lifting off).
-    pub segment_skip: Vec<Vec<bool>>,
-    pub segment_skip_ends: Vec<Vec<bool>>,
     /// The (segment, effector) holds released for a regrasp.
     pub released: Vec<(usize, usize)>,
     /// Handovers: (segment, effector leaving, effector arriving) where the leaving limb lets go
@@ -90,8 +89,7 @@ impl ContactSchedule {
         };
         let nv = model.nv();
         let ncap = model.capsules.len();
-        let (mut segments, mut segment_held, mut segment_skip, mut segment_skip_ends) =
-            (vec![], vec![], vec![], vec![]);
+        let (mut segments, mut segment_held) = (vec![], vec![]);
         let mut released = vec![];
         for (j, w) in poses.windows(2).enumerate() {
             let mut free = vec![false; nv];
@@ -151,20 +149,16 @@ impl ContactSchedule {
             }
             segments.push(SegmentFreedom {
                 free_joints: free,
-                skip_scene: skip.clone(),
-                skip_scene_ends: skip_ends.clone(),
+                skip_scene: skip,
+                skip_scene_ends: skip_ends,
             });
             segment_held.push(held);
-            segment_skip.push(skip);
-            segment_skip_ends.push(skip_ends);
         }
         let handovers = handovers(model, poses, &points, &segment_held);
         ContactSchedule {
             points,
             segments,
             segment_held,
-            segment_skip,
-            segment_skip_ends,
             released,
             handovers,
         }
@@ -190,9 +184,9 @@ impl ContactSchedule {
                 held.push(h);
                 let end = k == w[0] || k + 1 == w[1];
                 skip.push(if end {
-                    self.segment_skip_ends[j].clone()
+                    self.segments[j].skip_scene_ends.clone()
                 } else {
-                    self.segment_skip[j].clone()
+                    self.segments[j].skip_scene.clone()
                 });
             }
         }
@@ -383,7 +377,7 @@ mod tests {
             .iter()
             .enumerate()
             .filter(|(_, c)| c.joint == hand_joint)
-            .all(|(i, _)| s.segment_skip_ends[0][i] && !s.segment_skip[0][i]));
+            .all(|(i, _)| s.segments[0].skip_scene_ends[i] && !s.segments[0].skip_scene[i]));
 
         // Feet and hand all asking to regrasp, or one foot with only one other hold left: nothing
         // is released, so the body is never left without support.
