@@ -196,6 +196,11 @@ export interface PlanMetrics {
   max_moment_residual_nm: number;
   rms_moment_residual_nm: number;
   max_contact_slip_m: number;
+  /**
+   * The farthest a point of a contact a limb only touches at its key pose (a foot landing at the
+   * last one) ends from its spot (m); absent in reports from before it was measured.
+   */
+  max_key_contact_miss_m?: number;
   friction_cone_violations: number;
   pull_violations: number;
   joint_limit_violations: number;

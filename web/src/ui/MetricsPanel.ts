@@ -22,6 +22,11 @@ const REPORT_ROWS: { key: string; label: string; title: string; value: (r: PlanR
   { key: 'rmsResidual', label: 'RMS residual', title: 'Root mean square force balance residual over frames, % of body weight (planner summary)', value: (r) => `${r.metrics.rms_force_residual_pct_weight.toFixed(2)} % BW` },
   { key: 'slip', label: 'Max contact slip', title: 'Largest distance of a held contact point from its target (planner summary)', value: (r) => `${(r.metrics.max_contact_slip_m * 1000).toFixed(1)} mm` },
   {
+    key: 'keyContacts', label: 'Key-pose contact miss',
+    title: 'Farthest a contact a limb only touches at its key pose (a foot landing at the last one, lifting off at the first) ends from its spot there; the plan notes each over 2 cm (planner summary)',
+    value: (r) => r.metrics.max_key_contact_miss_m === undefined ? '—' : `${(r.metrics.max_key_contact_miss_m * 1000).toFixed(1)} mm`,
+  },
+  {
     key: 'contactLimbs', label: 'Contact-limb depth',
     title: 'Deepest penetration into the scene of a hand or foot that holds, takes or leaves a contact; such limbs are left out of Max penetration, since a gripping hand wraps its hold (planner summary)',
     value: (r) => r.metrics.max_contact_limb_penetration_m === undefined ? '—' : `${(r.metrics.max_contact_limb_penetration_m * 1000).toFixed(1)} mm`,

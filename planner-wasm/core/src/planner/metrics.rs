@@ -83,6 +83,11 @@ pub struct SummaryMetrics {
     #[serde(rename = "rms_moment_residual_Nm")]
     pub rms_moment_residual_nm: f64,
     pub max_contact_slip_m: f64,
+    /// The farthest a point of a contact that a limb only touches at its key pose (held through
+    /// neither segment beside it: a foot landing at the last key pose, lifting off at the first;
+    /// `schedule::ContactSchedule::touches`) is from its spot in the frame at that key pose (m;
+    /// 0 when no frame falls on such a key pose). `max_contact_slip_m` sees held points only.
+    pub max_key_contact_miss_m: f64,
     pub friction_cone_violations: usize,
     pub pull_violations: usize,
     pub joint_limit_violations: usize,
@@ -574,6 +579,51 @@ fn measure_frame(
     (row, fc, placed)
 }
 
+/// A key pose's touch (`schedule::ContactSchedule::touches`) in the frame at that key pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KeyContactMiss {
+    /// Key pose index (from 0).
+    pub pose: usize,
+    /// Index into `Model::end_effectors`.
+    pub effector: usize,
+    /// The farthest of its points from their spots (m).
+    pub distance_m: f64,
+}
+
+/// Per key pose and touching effector, how far the frame at that key pose's time (`key_times`,
+/// s; frames within 1 µs of it) leaves its points from their spots. `touches` is per key pose,
+/// `contacts` per frame at `frame_times`.
+pub fn key_contact_misses(
+    points: &[BodyPoint],
+    touches: &[Vec<HeldContact>],
+    key_times: &[f64],
+    frame_times: &[f64],
+    contacts: &[FrameContacts],
+) -> Vec<KeyContactMiss> {
+    let mut out: Vec<KeyContactMiss> = vec![];
+    for (pose, (tc, &t)) in touches.iter().zip(key_times).enumerate() {
+        let Some(f) = frame_times.iter().position(|&ft| (ft - t).abs() < 1e-6) else {
+            continue;
+        };
+        for h in tc {
+            let effector = points[h.point].effector;
+            let d = contacts[f].positions[h.point].distance(h.target);
+            match out
+                .iter_mut()
+                .find(|m| m.pose == pose && m.effector == effector)
+            {
+                Some(m) => m.distance_m = m.distance_m.max(d),
+                None => out.push(KeyContactMiss {
+                    pose,
+                    effector,
+                    distance_m: d,
+                }),
+            }
+        }
+    }
+    out
+}
+
 /// `by_joint`: per joint, the frames over its torque limit and the largest |τ| / effort there.
 fn summarize(model: &Model, m: &FrameMetrics, by_joint: &[(usize, f64)]) -> SummaryMetrics {
     let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
@@ -601,6 +651,7 @@ fn summarize(model: &Model, m: &FrameMetrics, by_joint: &[(usize, f64)]) -> Summ
         max_moment_residual_nm: max(&m.moment_residual_nm),
         rms_moment_residual_nm: rms(&m.moment_residual_nm),
         max_contact_slip_m: max(&m.contact_slip_m),
+        max_key_contact_miss_m: 0.0,
         friction_cone_violations: m.friction_cone_violations.iter().sum(),
         pull_violations: m.pull_violations.iter().sum(),
         joint_limit_violations: m.joint_limit_violations.iter().sum(),
@@ -660,6 +711,60 @@ mod tests {
     /// Standing with the ground 2 cm above the lowest foot capsule: the feet sink 2 cm. Skipped
     /// (feet in contact), that shows in `contact_limb_penetration_m` and not in `penetration_m`;
     /// not skipped, the other way round.
+    /// Each touching effector's farthest point from its spot, in the frame at its key pose;
+    /// a key pose no frame falls on is left out.
+    #[test]
+    fn key_contact_misses_are_each_touching_effectors_farthest_point_at_its_key_pose() {
+        let (model, points, _, left, traj) = standing();
+        let mut data = Data::new(&model);
+        forward_kinematics(&model, &mut data, traj.q_at(0));
+        let on = held_where_they_are(&points, &data);
+        let frame = |shift: DVec3| FrameContacts {
+            positions: on.iter().map(|h| h.target + shift).collect(),
+            forces: vec![DVec3::ZERO; on.len()],
+            active: vec![false; on.len()],
+            normals: vec![DVec3::ZERO; on.len()],
+            grips: vec![false; on.len()],
+        };
+        let lefts: Vec<HeldContact> = on
+            .iter()
+            .zip(&left)
+            .filter(|(_, &l)| l)
+            .map(|(h, _)| *h)
+            .collect();
+        let rights: Vec<HeldContact> = on
+            .iter()
+            .zip(&left)
+            .filter(|(_, &l)| !l)
+            .map(|(h, _)| *h)
+            .collect();
+        let mut moved = frame(DVec3::new(0.0, 0.0, 0.05));
+        moved.positions[rights[0].point] += DVec3::new(0.3, 0.0, 0.0);
+        let misses = key_contact_misses(
+            &points,
+            &[lefts.clone(), [lefts, rights.clone()].concat(), rights],
+            &[0.0, 1.0, 0.7],
+            &[0.0, 0.5, 1.0],
+            &[frame(DVec3::new(0.01, 0.0, 0.0)), frame(DVec3::ZERO), moved],
+        );
+        let effector =
+            |l: bool| points[on.iter().zip(&left).find(|(_, &x)| x == l).unwrap().0.point].effector;
+        let got: Vec<(usize, usize, f64)> = misses
+            .iter()
+            .map(|m| (m.pose, m.effector, m.distance_m))
+            .collect();
+        assert_eq!(got.len(), 3, "{got:?}");
+        assert_eq!((got[0].0, got[0].1), (0, effector(true)));
+        assert!((got[0].2 - 0.01).abs() < 1e-12, "{got:?}");
+        assert_eq!((got[1].0, got[1].1), (1, effector(true)));
+        assert!((got[1].2 - 0.05).abs() < 1e-12, "{got:?}");
+        assert_eq!((got[2].0, got[2].1), (1, effector(false)));
+        assert!(
+            (got[2].2 - (0.3f64.powi(2) + 0.05f64.powi(2)).sqrt()).abs() < 1e-12,
+            "{got:?}"
+        );
+    }
+
     #[test]
     fn feet_in_contact_report_their_penetration_apart() {
         let (model, points, _, _, traj) = standing();

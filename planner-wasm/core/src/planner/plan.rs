@@ -14,8 +14,8 @@ use crate::planner::full_dof::{
     full_dof, BodyPoint, ForceCoefficients, FullDofProblem, FullDofStats, HeldContact,
 };
 use crate::planner::metrics::{
-    measure_reusing, unchanged_frames, ForceSource, FrameContacts, FrameMetrics, MetricsProblem,
-    Reuse, SummaryMetrics,
+    key_contact_misses, measure_reusing, unchanged_frames, ForceSource, FrameContacts,
+    FrameMetrics, KeyContactMiss, MetricsProblem, Reuse, SummaryMetrics,
 };
 use crate::planner::min_jerk::{
     inserted_keyframes, key_keyframes as key_keyframes_of, min_jerk_segments, KeyPoses,
@@ -444,7 +444,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
             display: m.display,
         }
     };
-    let initial_snap = snap(
+    let mut initial_snap = snap(
         &initial,
         ForceSource::BestPerFrame,
         prev.map(|w| &w.initial),
@@ -551,7 +551,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         }
     }
     let t2 = (control.now)();
-    let cf_snap = snap(
+    let mut cf_snap = snap(
         &collision_free_traj,
         ForceSource::BestPerFrame,
         prev.map(|w| &w.collision_free),
@@ -595,7 +595,7 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
     // keyframes; each frame's are then resolved on their own, near the planned ones (climb's
     // worst residual 9.2 → 0.7 % of body weight), unless the plan was stopped early, when a
     // cancel waits only for the planned forces' measurement.
-    let (final_snap, final_forces) = match &result {
+    let (mut final_snap, final_forces) = match &result {
         Some(r) if control.should_stop() => (
             snap(
                 &r.trajectory,
@@ -631,6 +631,22 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         }
         None => (cf_snap.clone(), FinalForces::Best),
     };
+    // How far each snapshot leaves the points that only touch at their key poses.
+    let key_times: Vec<f64> = key_keyframes.iter().map(|&k| initial.times[k]).collect();
+    let misses = |s: &Snapshot| {
+        key_contact_misses(
+            &schedule.points,
+            &schedule.touches,
+            &key_times,
+            &times,
+            &s.contacts,
+        )
+    };
+    let worst = |m: &[KeyContactMiss]| m.iter().map(|m| m.distance_m).fold(0.0, f64::max);
+    let final_misses = misses(&final_snap);
+    final_snap.summary.max_key_contact_miss_m = worst(&final_misses);
+    initial_snap.summary.max_key_contact_miss_m = worst(&misses(&initial_snap));
+    cf_snap.summary.max_key_contact_miss_m = worst(&misses(&cf_snap));
     let samples = times
         .iter()
         .map(|&t| final_snap.trajectory.eval(t))
@@ -650,6 +666,18 @@ pub fn plan_repaired(input: &PlanInput, control: &Control) -> Result<PlanOutput>
         ));
         diagnostics.extend(overloaded_rest_poses(model, &final_snap, n - 1));
     }
+    diagnostics.extend(
+        (final_misses.iter())
+            .filter(|m| m.distance_m > KEY_CONTACT_MISS_NOTE)
+            .map(|m| {
+                format!(
+                    "key pose {}: the {} ends {:.0} mm from its contact there (it holds through neither segment beside the pose, and phase 3 keeps key poses only loosely)",
+                    m.pose + 1,
+                    model.end_effectors[m.effector].limb.label(),
+                    1000.0 * m.distance_m
+                )
+            }),
+    );
     diagnostics.extend(regrasps.iter().map(Regrasp::describe));
     diagnostics.extend(schedule.handovers.iter().map(|&(j, leaving, arriving)| {
         let k = key_keyframes[j + 1];
@@ -1214,6 +1242,10 @@ fn unsupported_note(js: &[usize], durations: &[f64]) -> Option<String> {
         "segments {segments} (key poses {poses}): no limb keeps its contact in any of them, so the character is unsupported for {secs:.2} s in all and cannot balance there; add key poses in which some limb stays on its hold"
     ))
 }
+
+/// A plan notes each key-pose contact that a limb only touches (`ContactSchedule::touches`)
+/// left farther than this (m) from its spot.
+pub const KEY_CONTACT_MISS_NOTE: f64 = 0.02;
 
 /// A final force residual above this (% of body weight) is reported as a diagnosis: a balanced
 /// plan stays below 2 %.

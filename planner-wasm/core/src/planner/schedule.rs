@@ -10,6 +10,13 @@
 //! of a segment in which it lifts off or touches down (its sole is on the surface at the key
 //! pose, and the capsule rounds the sole).
 //!
+//! A limb active at a key pose but held through neither segment beside it (it touches down at
+//! the last key pose, lifts off at the first, or only touches at one in between) *touches* there
+//! (`ContactSchedule::touches`): its points belong at that pose's spots in the frame at the pose,
+//! though they carry no force. Phase 3 keeps key poses only loosely, so it may leave them off
+//! (a step added at the end of walk never landed: the foot stayed half a metre up); the metrics
+//! say how far (`SummaryMetrics::max_key_contact_miss_m`) and the plan notes it.
+//!
 //! A limb that leaves its hold at a key pose where another limb takes the same spot (their patch
 //! centres closer than `HANDOVER_DISTANCE`: climb's key pose 17 puts the left foot where the right
 //! foot stands) lets go one keyframe interval before that key pose (a *handover*): two feet
@@ -56,6 +63,9 @@ pub struct ContactSchedule {
     /// in the last keyframe interval of the segment, since the arriving one takes its spot at the
     /// segment's end key pose.
     pub handovers: Vec<(usize, usize, usize)>,
+    /// Per key pose: the points of the limbs that touch there (active at that pose, held through
+    /// neither segment beside it), at that pose's targets.
+    pub touches: Vec<Vec<HeldContact>>,
 }
 
 impl ContactSchedule {
@@ -155,12 +165,37 @@ impl ContactSchedule {
             segment_held.push(held);
         }
         let handovers = handovers(model, poses, &points, &segment_held);
+        let held_in = |j: Option<usize>, ei: usize| {
+            j.and_then(|j| segment_held.get(j))
+                .is_some_and(|h| h.iter().any(|c| points[c.point].effector == ei))
+        };
+        let touches = (poses.iter().enumerate())
+            .map(|(i, pose)| {
+                let mut t = vec![];
+                for c in &pose.contacts {
+                    if held_in(i.checked_sub(1), c.effector) || held_in(Some(i), c.effector) {
+                        continue;
+                    }
+                    let ee = &model.end_effectors[c.effector];
+                    for (k, target) in c.points.iter().enumerate() {
+                        t.push(HeldContact {
+                            point: first_point[c.effector] + k,
+                            target: *target,
+                            normal: c.normal,
+                            grip: grips.contains(&ee.limb),
+                        });
+                    }
+                }
+                t
+            })
+            .collect();
         ContactSchedule {
             points,
             segments,
             segment_held,
             released,
             handovers,
+            touches,
         }
     }
 
