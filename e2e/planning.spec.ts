@@ -116,7 +116,9 @@ test('Plan walk runs to the end: 64 frames, three snapshots, metrics, progress p
   // finished, the card drops its full bars and keeps the summary: it covers less of the view
   await expect(card.locator('#progress-phases')).toBeHidden();
   await expect(card.locator('#progress-costs')).toBeVisible();
-  expect((await card.boundingBox())!.height).toBeLessThan(110);
+  // (walk's note, that the landing foot ends off its spot, comes on top)
+  const notes = (await card.locator('#progress-notes').boundingBox())?.height ?? 0;
+  expect((await card.boundingBox())!.height - notes).toBeLessThan(110);
   await page.screenshot({ path: testInfo.outputPath('walk-planned.png') });
 
   // scrubbing changes the drawn frame; overlays draw

@@ -204,3 +204,59 @@ test('after a drag, re-planning changes the motion only near the edited key pose
   expect(kept).toBeGreaterThan(first.t.length / 2);
   expect(changed).toBeGreaterThan(0);
 });
+
+test('a step authored in the app (a copy of the last key pose, its right foot dragged on along the walk) plans clear of the floor', async ({ page }) => {
+  test.setTimeout(120_000);
+  await openApp(page);
+  // The way the left foot stepped from key pose 1 to 2, on the floor.
+  const handleOf = async (pose: number, limb: string) => {
+    await page.getByRole('button', { name: `Key pose ${pose}`, exact: true }).click();
+    const drag = page.getByRole('button', { name: `Drag ${limb}` });
+    if (await drag.getAttribute('aria-pressed') !== 'true') await drag.click();
+    await expect.poll(() => page.evaluate(() => (window as any).poise.poseEditor.shownPose?.index)).toBe(pose - 1);
+    return page.evaluate(() => (window as any).poise.poseEditor.handlePosition() as number[]);
+  };
+  const [a, b] = [await handleOf(1, 'left foot'), await handleOf(2, 'left foot')];
+  const along = Math.hypot(b[0] - a[0], b[1] - a[1]);
+  const step = [0.5 * (b[0] - a[0]) / along, 0.5 * (b[1] - a[1]) / along];
+  await page.getByRole('button', { name: 'Duplicate key pose' }).click();
+  await expect(page.getByRole('button', { name: 'Key pose 3', exact: true })).toHaveAttribute('aria-pressed', 'true');
+  const from = await handleOf(3, 'right foot');
+  const reply = await page.evaluate((t) => (window as any).poise.poseEditor.dragTo(t), [from[0] + step[0], from[1] + step[1], from[2]]);
+  expect(reply.reached).toBe(true);
+  expect(Math.hypot(reply.snapped_to[0] - from[0], reply.snapped_to[1] - from[1])).toBeCloseTo(0.5, 2);
+  // The step takes 0.6 s (the field of the segment it ends).
+  const duration = page.getByRole('spinbutton', { name: 'Duration after key pose 2 (s)' });
+  await duration.fill('0.6');
+  await duration.press('Tab');
+  const poses = (await state(page)).project.keyPoses as { duration: number }[];
+  expect(poses).toHaveLength(3);
+  expect(poses[1].duration).toBe(0.6);
+
+  const status = page.getByRole('status', { name: 'Planner status' });
+  await page.getByRole('button', { name: 'Plan', exact: true }).click();
+  await expect(status).toHaveAttribute('data-notice', 'planned', { timeout: 100_000 });
+  const plan = await page.evaluate(() => {
+    const w = (window as any).poise, m = w.lastPlanMotion, c = w.player.character;
+    const right = c.contactPoints.flatMap((p: any, i: number) => (p.limb === 'right_foot' ? [i] : []));
+    // Per frame, the lowest of the right foot's contact points (m, z up).
+    const low = Array.from(m.t as Float64Array, (_, f) =>
+      Math.min(...right.map((i: number) => m.contactPositions[(f * c.contactPoints.length + i) * 3 + 2])));
+    return { report: w.lastPlan.report, t: Array.from(m.t as Float64Array), low };
+  });
+  const t1 = poses[0].duration, t2 = t1 + poses[1].duration;
+  expect(plan.t[plan.t.length - 1]).toBeCloseTo(t2, 6);
+  const m = plan.report.metrics;
+  // The minimum-jerk swing passes through the floor; the plan lifts the foot over it, and
+  // keeps the legs apart.
+  expect(m.max_penetration_m).toBeLessThan(1e-3);
+  expect(m.max_self_penetration_m).toBeLessThan(1e-3);
+  expect(m.max_force_residual_pct_weight).toBeLessThan(2);
+  const swing = plan.low.filter((_, f) => plan.t[f] > t1 && plan.t[f] < t2);
+  expect(Math.max(...swing) - plan.low[0], 'the foot lifts off the floor in its swing').toBeGreaterThan(0.01);
+  // Where the foot ends against its spot is reported, and noted on the card when it is off.
+  const miss = m.max_key_contact_miss_m;
+  expect(miss).toBeGreaterThanOrEqual(0);
+  await expect(page.locator('#metrics td[data-metric="keyContacts"]')).toHaveText(`${(miss * 1000).toFixed(1)} mm`);
+  if (miss > 0.02) await expect(page.locator('#progress')).toContainText('key pose 3: the right foot ends');
+});
