@@ -708,9 +708,6 @@ mod tests {
             .collect()
     }
 
-    /// Standing with the ground 2 cm above the lowest foot capsule: the feet sink 2 cm. Skipped
-    /// (feet in contact), that shows in `contact_limb_penetration_m` and not in `penetration_m`;
-    /// not skipped, the other way round.
     /// Each touching effector's farthest point from its spot, in the frame at its key pose;
     /// a key pose no frame falls on is left out.
     #[test]
@@ -765,6 +762,9 @@ mod tests {
         );
     }
 
+    /// Standing with the ground 2 cm above the lowest foot capsule: the feet sink 2 cm. Skipped
+    /// (feet in contact), that shows in `contact_limb_penetration_m` and not in `penetration_m`;
+    /// not skipped, the other way round.
     #[test]
     fn feet_in_contact_report_their_penetration_apart() {
         let (model, points, _, _, traj) = standing();
