@@ -87,6 +87,8 @@ pub struct SummaryMetrics {
     /// neither segment beside it: a foot landing at the last key pose, lifting off at the first;
     /// `schedule::ContactSchedule::touches`) is from its spot in the frame at that key pose (m;
     /// 0 when no frame falls on such a key pose). `max_contact_slip_m` sees held points only.
+    /// The plan sets it (`key_contact_misses`; `measure` leaves it 0): the touches are the
+    /// schedule's, not the frames'.
     pub max_key_contact_miss_m: f64,
     pub friction_cone_violations: usize,
     pub pull_violations: usize,

@@ -33,7 +33,7 @@ use glam::DVec3;
 use crate::model::{Limb, Model};
 use crate::planner::collision_free::SegmentFreedom;
 use crate::planner::full_dof::{BodyPoint, HeldContact};
-use crate::planner::problem::RepairedPose;
+use crate::planner::problem::{ContactTarget, RepairedPose};
 
 /// Two targets of a limb at consecutive poses closer than this (m) are the same hold.
 pub const HOLD_TOLERANCE: f64 = 0.02;
@@ -97,6 +97,18 @@ impl ContactSchedule {
                 .map(|(i, _)| i)
                 .collect()
         };
+        // The held points of a limb's patch at its targets in `c`.
+        let on_targets = |c: &ContactTarget| -> Vec<HeldContact> {
+            let grip = grips.contains(&c.limb);
+            (c.points.iter().enumerate())
+                .map(|(k, target)| HeldContact {
+                    point: first_point[c.effector] + k,
+                    target: *target,
+                    normal: c.normal,
+                    grip,
+                })
+                .collect()
+        };
         let nv = model.nv();
         let ncap = model.capsules.len();
         let (mut segments, mut segment_held) = (vec![], vec![]);
@@ -125,15 +137,7 @@ impl ContactSchedule {
                 }
                 let is_held = same_place(ei) && !release;
                 if is_held {
-                    let a = a.expect("held implies active");
-                    for (k, target) in a.points.iter().enumerate() {
-                        held.push(HeldContact {
-                            point: first_point[ei] + k,
-                            target: *target,
-                            normal: a.normal,
-                            grip: grips.contains(&ee.limb),
-                        });
-                    }
+                    held.extend(on_targets(a.expect("held implies active")));
                     for c in end_capsules(ei) {
                         skip[c] = true;
                         skip_ends[c] = true;
@@ -171,22 +175,12 @@ impl ContactSchedule {
         };
         let touches = (poses.iter().enumerate())
             .map(|(i, pose)| {
-                let mut t = vec![];
-                for c in &pose.contacts {
-                    if held_in(i.checked_sub(1), c.effector) || held_in(Some(i), c.effector) {
-                        continue;
-                    }
-                    let ee = &model.end_effectors[c.effector];
-                    for (k, target) in c.points.iter().enumerate() {
-                        t.push(HeldContact {
-                            point: first_point[c.effector] + k,
-                            target: *target,
-                            normal: c.normal,
-                            grip: grips.contains(&ee.limb),
-                        });
-                    }
-                }
-                t
+                (pose.contacts.iter())
+                    .filter(|c| {
+                        !held_in(i.checked_sub(1), c.effector) && !held_in(Some(i), c.effector)
+                    })
+                    .flat_map(on_targets)
+                    .collect()
             })
             .collect();
         ContactSchedule {
