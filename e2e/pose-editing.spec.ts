@@ -113,6 +113,26 @@ test('dragging a foot in contact snaps it onto the floor and stores its target',
   await expect(balance(page)).toHaveAttribute('data-verdict', /balanced|com_outside_support/);
 });
 
+test('a key pose dragged into itself shows how deep its legs are in each other', async ({ page }) => {
+  await openApp(page);
+  await page.getByRole('button', { name: 'Key pose 2', exact: true }).click();
+  await expect(page.locator('#metrics td[data-metric="self"]')).toHaveText('0.0 mm');
+  await page.getByRole('button', { name: 'Drag right foot' }).click();
+  await expect.poll(() => page.evaluate(() => (window as any).poise.poseEditor.shownPose?.index)).toBe(1);
+  // Walk goes along −y: +x carries the right foot across the left one (a crossed step).
+  const reply = await page.evaluate(async () => {
+    const e = (window as any).poise.poseEditor;
+    const p = e.handlePosition() as number[];
+    return e.dragTo([p[0] + 0.5, p[1], p[2]]);
+  });
+  expect(reply.reached).toBe(true);
+  const deep = () => page.evaluate(() => (window as any).poise.player.motion.metrics.selfPenetration[0] as number);
+  await expect.poll(deep).toBeGreaterThan(0.05);
+  await expect(page.locator('#metrics td[data-metric="self"]')).toHaveText(`${(await deep() * 1000).toFixed(1)} mm`);
+  await page.keyboard.press('Control+z');
+  await expect.poll(deep).toBeLessThan(0.001);
+});
+
 test('a drag begun right after picking another key pose cannot edit the pose shown before', async ({ page }) => {
   await openApp(page);
   await page.getByRole('button', { name: 'Drag left foot' }).click();

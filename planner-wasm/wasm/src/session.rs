@@ -22,7 +22,7 @@ use poise_core::planner::display::{
     character_value, display_frames, motion_arrays, scene_display, snapshot_arrays, MotionArrays,
     MotionMetrics,
 };
-use poise_core::planner::metrics::FrameContacts;
+use poise_core::planner::metrics::{pose_penetrations, FrameContacts};
 use poise_core::planner::params::{PlanParams, Solver};
 use poise_core::planner::pipeline::{plan_scenario_warm, ScenarioPlan};
 use poise_core::planner::plan::{Snapshot, WarmStart};
@@ -284,7 +284,8 @@ impl Session {
     /// `balance` (the JSON of `poise_core::planner::static_balance::StaticBalance`: `{balanced,
     /// verdict: {kind, limb?}, explanation, weight_n, com, support_polygon, com_margin_m, points:
     /// [{limb, position, normal, force}], force_residual, moment_residual, residual_pct_weight}`,
-    /// m, N, N·m, world frame, z up); the per-frame metrics are zero except the residuals.
+    /// m, N, N·m, world frame, z up); of the per-frame metrics, the residuals and the
+    /// penetrations (`metrics::pose_penetrations`) are measured, the torques left zero.
     #[wasm_bindgen(js_name = poseMotion)]
     pub fn pose_motion(&self, index: usize, pose_json: &str) -> Result<Object, JsError> {
         let (q, active) = self.page_pose(index, pose_json)?;
@@ -319,7 +320,11 @@ impl Session {
                     .push(on && self.params.grip_limbs.contains(&ee.limb));
             }
         }
+        let [scene, limbs, own] = pose_penetrations(model, &self.sc.scene, &q, &active);
         let metrics = MotionMetrics {
+            penetration: vec![scene],
+            contact_limb_penetration: vec![limbs],
+            self_penetration: vec![own],
             force_residual_pct: vec![balance.residual_pct_weight],
             moment_residual: vec![balance.moment_residual.length()],
             ..MotionMetrics::zeros(1)

@@ -12,7 +12,7 @@ use serde::Serialize;
 use crate::algorithm::{balance_residual, center_of_mass_placed, forward_kinematics, ContactForce};
 use crate::collision::SelfCollisionPairs;
 use crate::data::Data;
-use crate::model::Model;
+use crate::model::{Limb, Model};
 use crate::parallel::par_map_init;
 use crate::planner::collision_cost::{CollisionCost, CollisionWorkspace};
 use crate::planner::contact_forces::{
@@ -581,6 +581,38 @@ fn measure_frame(
     (row, fc, placed)
 }
 
+/// Penetrations (m) of one configuration `q` whose limbs `active` are in contact, measured as a
+/// plan's frame is (`measure_frame`, the end bodies of those limbs left out of the scene's as in
+/// a held interval): the scene's, that of the active limbs' end bodies, and between body parts.
+/// For showing a key pose before it is planned.
+pub fn pose_penetrations(model: &Model, scene: &Scene, q: &[f64], active: &[Limb]) -> [f64; 3] {
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q);
+    let pairs = SelfCollisionPairs::new(model);
+    let col = CollisionCost {
+        model,
+        scene,
+        pairs: &pairs,
+        margin: 0.0,
+        self_weight: 1.0,
+        skipped_allowance: f64::INFINITY,
+    };
+    let ends: Vec<usize> = (model.end_effectors.iter())
+        .filter(|ee| active.contains(&ee.limb))
+        .map(|ee| model.frames[ee.frame].joint)
+        .collect();
+    let skip: Vec<bool> = (model.capsules.iter())
+        .map(|c| ends.contains(&c.joint))
+        .collect();
+    let mut ws = CollisionWorkspace::default();
+    let rc = col.evaluate(&data, &skip, &mut ws, None);
+    [
+        rc.scene_penetration,
+        col.skipped_scene_penetration(&data, &skip, &mut ws),
+        rc.self_penetration,
+    ]
+}
+
 /// A key pose's touch (`schedule::ContactSchedule::touches`) in the frame at that key pose.
 #[derive(Clone, Debug, PartialEq)]
 pub struct KeyContactMiss {
@@ -820,6 +852,18 @@ mod tests {
             "{counted:?}"
         );
         assert_eq!(counted.contact_limb_penetration_m[0], 0.0);
+        // A key pose shown on its own measures as the frame does, by which limbs touch.
+        let q = traj.eval(0.5).q;
+        let on_feet = pose_penetrations(&model, &scene, &q, &[Limb::LeftFoot, Limb::RightFoot]);
+        let frame = |m: &FrameMetrics| {
+            [
+                m.penetration_m[0],
+                m.contact_limb_penetration_m[0],
+                m.self_penetration_m[0],
+            ]
+        };
+        assert_eq!(on_feet, frame(&skipped));
+        assert_eq!(pose_penetrations(&model, &scene, &q, &[]), frame(&counted));
     }
 
     #[test]
