@@ -21,6 +21,7 @@ use crate::planner::contact_forces::{
 };
 use crate::planner::display::{body_poses, DisplayFrames};
 use crate::planner::full_dof::{BodyPoint, ForceTrajectory, HeldContact};
+use crate::planner::schedule::end_capsules;
 use crate::scene::Scene;
 use crate::trajectory::Trajectory;
 
@@ -583,7 +584,7 @@ fn measure_frame(
 
 /// Penetrations (m) of one configuration `q` whose limbs `active` are in contact, measured as a
 /// plan's frame is (`measure_frame`, the end bodies of those limbs left out of the scene's as in
-/// a held interval): the scene's, that of the active limbs' end bodies, and between body parts.
+/// a held interval: `schedule::end_capsules`): the scene's, that of the active limbs' end bodies, and between body parts.
 /// For showing a key pose before it is planned.
 pub fn pose_penetrations(model: &Model, scene: &Scene, q: &[f64], active: &[Limb]) -> [f64; 3] {
     let mut data = Data::new(model);
@@ -597,13 +598,14 @@ pub fn pose_penetrations(model: &Model, scene: &Scene, q: &[f64], active: &[Limb
         self_weight: 1.0,
         skipped_allowance: f64::INFINITY,
     };
-    let ends: Vec<usize> = (model.end_effectors.iter())
-        .filter(|ee| active.contains(&ee.limb))
-        .map(|ee| model.frames[ee.frame].joint)
-        .collect();
-    let skip: Vec<bool> = (model.capsules.iter())
-        .map(|c| ends.contains(&c.joint))
-        .collect();
+    let mut skip = vec![false; model.capsules.len()];
+    for (ei, _) in
+        (model.end_effectors.iter().enumerate()).filter(|(_, e)| active.contains(&e.limb))
+    {
+        for c in end_capsules(model, ei) {
+            skip[c] = true;
+        }
+    }
     let mut ws = CollisionWorkspace::default();
     let rc = col.evaluate(&data, &skip, &mut ws, None);
     [

@@ -87,16 +87,6 @@ impl ContactSchedule {
                     .map(|cp| BodyPoint::on_effector(model, ei, *cp)),
             );
         }
-        let end_capsules = |ei: usize| -> Vec<usize> {
-            let joint = model.frames[model.end_effectors[ei].frame].joint;
-            model
-                .capsules
-                .iter()
-                .enumerate()
-                .filter(|(_, c)| c.joint == joint)
-                .map(|(i, _)| i)
-                .collect()
-        };
         // The held points of a limb's patch at its targets in `c`.
         let on_targets = |c: &ContactTarget| -> Vec<HeldContact> {
             let grip = grips.contains(&c.limb);
@@ -138,7 +128,7 @@ impl ContactSchedule {
                 let is_held = same_place(ei) && !release;
                 if is_held {
                     held.extend(on_targets(a.expect("held implies active")));
-                    for c in end_capsules(ei) {
+                    for c in end_capsules(model, ei) {
                         skip[c] = true;
                         skip_ends[c] = true;
                     }
@@ -147,7 +137,7 @@ impl ContactSchedule {
                         free[j] = true;
                     }
                     if a.is_some() || b.is_some() {
-                        for c in end_capsules(ei) {
+                        for c in end_capsules(model, ei) {
                             skip_ends[c] = true;
                         }
                     }
@@ -262,6 +252,15 @@ fn handovers(
         }
     }
     out
+}
+
+/// The capsules (indices into `Model::capsules`) of end-effector `ei`'s end body, the foot or
+/// hand that carries its patch: left out of the scene terms while the limb is in contact.
+pub fn end_capsules(model: &Model, ei: usize) -> impl Iterator<Item = usize> + '_ {
+    let joint = model.frames[model.end_effectors[ei].frame].joint;
+    (model.capsules.iter().enumerate())
+        .filter(move |(_, c)| c.joint == joint)
+        .map(|(i, _)| i)
 }
 
 fn centre(points: &[DVec3]) -> DVec3 {
